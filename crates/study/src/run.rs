@@ -187,6 +187,9 @@ pub fn build(
     model::build(case, &plan, BuildOptions { record_waveforms })
 }
 
+/// δ, ω, Pe, Pm, Efd of one machine at one instant.
+type MachineSample = [f64; 5];
+
 /// Angle of each machine relative to the system centre of inertia exceeds π?
 fn lost_synchronism(
     sim: &Simulation<SynchronousMachine>,
@@ -244,41 +247,80 @@ pub fn simulate(
         .iter()
         .map(|&k| system.sim.device(machines[k].device).omega_pu())
         .fold(f64::NEG_INFINITY, f64::max);
-    let record = |sim: &Simulation<SynchronousMachine>, truth: &mut Truth| {
-        truth.t_s.push(sim.t_s());
+    // Truth is stamped exactly at the report instants k/R (which are rarely whole steps),
+    // interpolated linearly between the two steps around each, so that its rows and the PMU's
+    // share their times (the error is second order in a 50 µs step on quantities that move over
+    // tens of milliseconds).
+    let read = |sim: &Simulation<SynchronousMachine>, out: &mut [MachineSample]| {
+        for (o, m) in out.iter_mut().zip(&machines) {
+            let d = sim.device(m.device);
+            *o = [
+                d.delta_rad(),
+                d.omega_pu(),
+                d.pe_pu(),
+                d.pm_pu(),
+                d.efd_pu(),
+            ];
+        }
+    };
+    let record = |truth: &mut Truth, t_s: f64, a: &[MachineSample], b: &[MachineSample], w: f64| {
+        truth.t_s.push(t_s);
         let (mut dc, mut wc) = (0.0, 0.0);
         for (k, m) in machines.iter().enumerate() {
-            let d = sim.device(m.device);
-            truth.delta_rad[k].push(d.delta_rad());
-            truth.omega_pu[k].push(d.omega_pu());
-            truth.pe_pu[k].push(d.pe_pu());
-            truth.pm_pu[k].push(d.pm_pu());
-            truth.efd_pu[k].push(d.efd_pu());
+            let x: [f64; 5] = std::array::from_fn(|j| a[k][j] + w * (b[k][j] - a[k][j]));
+            truth.delta_rad[k].push(x[0]);
+            truth.omega_pu[k].push(x[1]);
+            truth.pe_pu[k].push(x[2]);
+            truth.pm_pu[k].push(x[3]);
+            truth.efd_pu[k].push(x[4]);
             if m.in_plant {
-                dc += m.inertia_mws * d.delta_rad();
-                wc += m.inertia_mws * d.omega_pu();
+                dc += m.inertia_mws * x[0];
+                wc += m.inertia_mws * x[1];
             }
         }
         truth.delta_coi_rad.push(dc / plant_weight);
         truth.omega_coi_pu.push(wc / plant_weight);
     };
-    record(&system.sim, &mut truth);
+    let mut prev = vec![[0.0; 5]; machines.len()];
+    let mut cur = prev.clone();
+    read(&system.sim, &mut prev);
+    let mut prev_t = system.sim.t_s();
+    record(&mut truth, prev_t, &prev, &prev, 0.0);
     next_report += 1;
     let stop = options.stop_on_loss_of_synchronism;
     let mut slip: Option<f64> = None;
+    // The PMU's report at t_end needs the waveforms a little past it (its window's future half
+    // and its resampler's); that tail is simulated but belongs to no table or summary.
+    let tail_s = if options.record_waveforms {
+        pmu_latency_s(case, &system, options.reporting_rate_hz)? + 2.0 * step_s
+    } else {
+        0.0
+    };
+    let t_end_s = scenario.t_end_s;
     let outcome = system
         .sim
-        .run_until_with(scenario.t_end_s, 1, |sim| {
+        .run_until_with(t_end_s + tail_s, 1, |sim| {
             let t = sim.t_s();
+            if t > t_end_s + step_s / 2.0 {
+                return ControlFlow::Continue(());
+            }
             let d = sim.device(machines[first].device).delta_rad();
             delta_max = delta_max.max(d);
             for &k in &plant {
                 omega_max = omega_max.max(sim.device(machines[k].device).omega_pu());
             }
-            if t >= next_report as f64 * report_period_s - step_s / 2.0 {
-                record(sim, &mut truth);
+            read(sim, &mut cur);
+            loop {
+                let t_report = next_report as f64 * report_period_s;
+                if t_report > t + step_s * 1e-6 || t_report > t_end_s + step_s / 2.0 {
+                    break;
+                }
+                let w = ((t_report - prev_t) / (t - prev_t)).clamp(0.0, 1.0);
+                record(&mut truth, t_report, &prev, &cur, w);
                 next_report += 1;
             }
+            std::mem::swap(&mut prev, &mut cur);
+            prev_t = t;
             if slip.is_none() && lost_synchronism(sim, &machines, reference) {
                 slip = Some(t);
                 if stop {
@@ -292,11 +334,11 @@ pub fn simulate(
             source,
         })?;
     let sim_seconds = match outcome {
-        RunOutcome::Completed => system.sim.t_s(),
-        RunOutcome::Stopped { t_s, .. } => t_s,
+        RunOutcome::Completed => system.sim.t_s().min(t_end_s),
+        RunOutcome::Stopped { t_s, .. } => t_s.min(t_end_s),
     };
     let (waveforms, phasors) = if options.record_waveforms {
-        pmu_outputs(case, &system, options.reporting_rate_hz)?
+        pmu_outputs(case, scenario, &system, options.reporting_rate_hz)?
     } else {
         (Waveforms::default(), PmuPhasors::default())
     };
@@ -317,30 +359,94 @@ pub fn simulate(
     })
 }
 
+/// The PMU of `system`: one channel per phase of each measured point, 3-phase groups.
+fn pmu_config(case: &Case, system: &System, reporting_rate_hz: f64) -> pmu::Config {
+    let fs_hz = 1.0 / system.sim.step_s();
+    let points = system.pmu_points.len();
+    let mut config = pmu::Config::new(fs_hz, case.case.f_hz, 3 * points);
+    config.reporting_rate_hz = reporting_rate_hz;
+    config.three_phase_groups = (0..points).map(|g| [3 * g, 3 * g + 1, 3 * g + 2]).collect();
+    config
+}
+
+fn pmu_latency_s(case: &Case, system: &System, reporting_rate_hz: f64) -> Result<f64, StudyError> {
+    let config = pmu_config(case, system, reporting_rate_hz);
+    let estimator = pmu::Estimator::new(config).map_err(|source| StudyError::Pmu {
+        case: case.case.name.clone(),
+        source,
+    })?;
+    Ok(estimator.latency_s())
+}
+
+/// Whole cycles of pre-fault waveform the PMU sees before t = 0, so that it reports from t = 0
+/// like a PMU that was running before the simulation started: the run starts in periodic steady
+/// state, so the `n` samples before t = 0 are exactly the first `n` after it. The shift must be
+/// whole cycles (angles are demodulated at absolute time), whole steps and whole report periods,
+/// and end before the first event; `0` if no such shift covers the estimator's window.
+fn steady_pre_roll_samples(
+    f_hz: f64,
+    step_s: f64,
+    reporting_rate_hz: f64,
+    first_event_s: f64,
+    needed_s: f64,
+) -> usize {
+    let whole = |x: f64| (x - x.round()).abs() < 1e-6;
+    (1..=12)
+        .map(|cycles| f64::from(cycles) / f_hz)
+        .filter(|&pre_s| whole(pre_s / step_s) && whole(pre_s * reporting_rate_hz))
+        .take_while(|&pre_s| pre_s < first_event_s - step_s / 2.0)
+        .find(|&pre_s| pre_s >= needed_s)
+        .map_or(0, |pre_s| (pre_s / step_s).round() as usize)
+}
+
 fn pmu_outputs(
     case: &Case,
+    scenario: &Scenario,
     system: &System,
     reporting_rate_hz: f64,
 ) -> Result<(Waveforms, PmuPhasors), StudyError> {
     let sim = &system.sim;
+    let step_s = sim.step_s();
+    let t_end_s = scenario.t_end_s;
+    // The tail past t_end is for the PMU only.
+    let kept = sim
+        .times_s()
+        .iter()
+        .take_while(|&&t| t <= t_end_s + step_s / 2.0)
+        .count();
     let mut w = Waveforms {
-        t_s: sim.times_s().to_vec(),
+        t_s: sim.times_s()[..kept].to_vec(),
         ..Waveforms::default()
     };
+    let config = pmu_config(case, system, reporting_rate_hz);
+    let first_event_s = match scenario.fault {
+        Some(_) => case.fault.t_on_s,
+        None => f64::INFINITY,
+    };
+    let latency_s = pmu_latency_s(case, system, reporting_rate_hz)?;
+    let pre = steady_pre_roll_samples(
+        case.case.f_hz,
+        step_s,
+        reporting_rate_hz,
+        first_event_s,
+        // The window reaches as far back as it reaches ahead.
+        latency_s,
+    );
+    let pre_s = pre as f64 * step_s;
+    let mut extended = Vec::with_capacity(3 * system.pmu_points.len());
     for p in &system.pmu_points {
         for (k, ph) in ["a", "b", "c"].iter().enumerate() {
             w.names.push(format!("{}_{ph}", p.signal));
             w.units.push(if p.is_voltage { "V" } else { "A" });
-            w.samples.push(sim.channel(p.probes[k]).to_vec());
+            let samples = sim.channel(p.probes[k]);
+            let mut x = Vec::with_capacity(pre + samples.len());
+            x.extend_from_slice(&samples[..pre.min(samples.len())]);
+            x.extend_from_slice(samples);
+            extended.push(x);
+            w.samples.push(samples[..kept].to_vec());
         }
     }
-    let fs_hz = 1.0 / sim.step_s();
-    let mut config = pmu::Config::new(fs_hz, case.case.f_hz, w.samples.len());
-    config.reporting_rate_hz = reporting_rate_hz;
-    config.three_phase_groups = (0..system.pmu_points.len())
-        .map(|g| [3 * g, 3 * g + 1, 3 * g + 2])
-        .collect();
-    let reports = pmu::estimate_batch(&config, &w.samples).map_err(|source| StudyError::Pmu {
+    let reports = pmu::estimate_batch(&config, &extended).map_err(|source| StudyError::Pmu {
         case: case.case.name.clone(),
         source,
     })?;
@@ -352,7 +458,12 @@ fn pmu_outputs(
     ph.values = vec![Vec::with_capacity(reports.len()); ph.columns.len()];
     let bases: Vec<f64> = system.pmu_points.iter().flat_map(|p| [p.base; 3]).collect();
     for r in &reports {
-        ph.t_s.push(r.timestamp_s);
+        // Back to simulation time, on the report grid (the shift is whole report periods).
+        let t_s = ((r.timestamp_s - pre_s) * reporting_rate_hz).round() / reporting_rate_hz;
+        if t_s < -step_s / 2.0 || t_s > t_end_s + step_s / 2.0 {
+            continue;
+        }
+        ph.t_s.push(t_s);
         ph.frequency_hz.push(r.frequency_hz);
         for (k, p) in r.phasors.iter().enumerate() {
             ph.values[2 * k].push(p.magnitude / bases[k]);
