@@ -112,8 +112,8 @@ fn bad_scenarios_are_clear_errors() {
         ),
         (vec!["simulate", "--step", "0.001"], "steps per 60 Hz cycle"),
         (
-            vec!["simulate", "--out", "x.mcap"],
-            "needs the dataset issue",
+            vec!["simulate", "--out", "x.txt"],
+            "unknown extension; use .csv",
         ),
         (vec!["cct", "--fault", "none"], "needs a fault"),
     ] {
@@ -157,5 +157,65 @@ fn simulate_writes_csv_and_comtrade() {
     );
     let dat = std::fs::read_to_string(dir.join("run.dat")).expect("dat written");
     assert_eq!(dat.lines().count(), 6001);
+    std::fs::remove_dir_all(&dir).ok();
+}
+
+#[test]
+fn simulate_writes_a_one_scenario_dataset() {
+    // The .mcap output is the sweep's dataset format with one scenario: the same PMU rate, truth
+    // and parameters a sweep would record, and a summary that agrees with the file.
+    let dir = std::env::temp_dir().join(format!("rotorgen-simulate-mcap-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("temp dir");
+    let path = dir.join("run.mcap");
+    let p = path.to_str().expect("utf-8 path");
+    let mut args = vec!["simulate"];
+    args.extend(KUNDUR);
+    args.extend(["--duration", "0.1", "--t-end", "0.5", "--json", "--out", p]);
+    let out = rotorgen(&args);
+    assert!(out.status.success(), "{}", stderr(&out));
+    let json = stdout(&out);
+
+    let (info, records) = sweep::dataset::Reader::read_all(&path).expect("a readable dataset");
+    assert_eq!(info.scenarios, 1);
+    assert_eq!(records.len(), 1);
+    let rec = &records[0];
+    assert_eq!(rec.params.case, "kundur-omib");
+    assert_eq!(rec.params.place, "L2-begin");
+    assert_eq!(rec.params.clearing_scheme, "trip");
+    assert!((rec.params.fault_duration_s - 0.1).abs() < 1e-9);
+    assert_eq!(rec.params.stable, Some(field(&json, "stable") == "true"));
+    let table = |name: &str| {
+        rec.tables
+            .iter()
+            .find(|t| t.name == name)
+            .unwrap_or_else(|| panic!("no {name} table"))
+    };
+    // One report per cycle at 60 Hz from t = 0 to t = 0.5 s, PMU and truth at the same
+    // instants; waveforms recorded.
+    assert_eq!(table("pmu").rows(), 31);
+    assert_eq!(table("truth").rows(), 31);
+    let pmu_t = table("pmu").column("time_s").expect("pmu times");
+    let truth_t = table("truth").column("time_s").expect("truth times");
+    for (k, (a, b)) in pmu_t.iter().zip(truth_t).enumerate() {
+        assert!(
+            (a - k as f64 / 60.0).abs() < 1e-12 && (a - b).abs() < 1e-12,
+            "row {k}"
+        );
+    }
+    assert!(table("waveforms").rows() > 31);
+    let delta0_deg: f64 = field(&json, "delta0_deg").parse().expect("a number");
+    let delta_g = table("truth")
+        .column("delta_g_rad")
+        .expect("the unit's angle");
+    assert!((delta_g[0].to_degrees() - delta0_deg).abs() < 1e-9);
+
+    // No fault, no dataset: a clear error, and no file.
+    let none = dir.join("none.mcap");
+    let mut args = vec!["simulate", "--fault", "none", "--out"];
+    args.push(none.to_str().expect("utf-8 path"));
+    let out = rotorgen(&args);
+    assert!(!out.status.success());
+    assert!(stderr(&out).contains("--fault none"), "{}", stderr(&out));
+    assert!(!none.exists());
     std::fs::remove_dir_all(&dir).ok();
 }

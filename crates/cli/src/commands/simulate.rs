@@ -70,17 +70,22 @@ pub fn run(args: SimulateArgs) -> anyhow::Result<ExitCode> {
         Some(p) => Some(output::Kind::of(p)?),
         None => None,
     };
-    if kind == Some(output::Kind::Mcap) {
-        bail!("--out .mcap needs the dataset issue (#6): write .csv or .cfg (COMTRADE) for now");
+    // An MCAP file is a one-scenario dataset, written by the sweep machinery (its own run);
+    // the run below then only gives the summary.
+    let dataset = matches!(kind, Some(output::Kind::Mcap));
+    if let (true, Some(path)) = (dataset, &args.out) {
+        output::mcap::write(path, &args.scenario.case, &case, &scenario)
+            .with_context(|| format!("writing '{}'", path.display()))?;
     }
+    let trajectory = args.out.is_some() && !dataset;
     let options = study::RunOptions {
-        record_waveforms: args.out.is_some(),
+        record_waveforms: trajectory,
         // A trajectory file shows the whole run, pole slip included.
-        stop_on_loss_of_synchronism: args.out.is_none(),
+        stop_on_loss_of_synchronism: !trajectory,
         ..Default::default()
     };
     let out = study::simulate(&case, &scenario, &options)?;
-    if let (Some(path), Some(kind)) = (&args.out, kind) {
+    if let (true, Some(path), Some(kind)) = (trajectory, &args.out, kind) {
         output::write(path, kind, &case, &out)
             .with_context(|| format!("writing '{}'", path.display()))?;
     }

@@ -1,8 +1,10 @@
 //! Trajectory files written by `rotorgen simulate --out`: CSV (machine truth and PMU phasors at
-//! the reporting instants) and COMTRADE (the three-phase waveforms at the PMU, every step).
+//! the reporting instants), COMTRADE (the three-phase waveforms at the PMU, every step) and MCAP
+//! (a one-scenario dataset, [`mcap::write`]).
 
 mod comtrade;
 mod csv;
+pub mod mcap;
 
 use std::path::Path;
 
@@ -15,7 +17,7 @@ pub enum Kind {
     Csv,
     /// `.cfg` (+ `.dat` beside it).
     Comtrade,
-    /// `.mcap` (the dataset issue's format).
+    /// `.mcap` (a one-scenario dataset, written by [`mcap::write`] rather than [`write`]).
     Mcap,
 }
 
@@ -45,6 +47,6 @@ pub fn write(
     match kind {
         Kind::Csv => csv::write(path, outcome),
         Kind::Comtrade => comtrade::write(path, case, &outcome.waveforms),
-        Kind::Mcap => bail!("--out .mcap needs the dataset issue (#6)"),
+        Kind::Mcap => bail!("internal: .mcap is written by output::mcap::write"),
     }
 }
