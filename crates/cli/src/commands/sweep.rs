@@ -72,17 +72,19 @@ pub fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
         }
         Err(err) => return Err(err).context(format!("sweep into '{}'", args.out.display())),
     };
+    let total_s = started.elapsed().as_secs_f64();
     eprintln!(
         "rotorgen: wrote {} scenarios of {} conditions to '{}' in {:.1} s ({} failed, {} CCTs not \
          found, {} resumed)",
         summary.scenarios,
         summary.conditions,
         summary.output.display(),
-        started.elapsed().as_secs_f64(),
+        total_s,
         summary.failed,
         summary.cct_not_found,
         summary.resumed,
     );
+    eprintln!("rotorgen: time {}", reporter.timings(total_s));
     Ok(if summary.any_failed() {
         eprintln!("rotorgen: some scenarios failed; their reasons are in the dataset");
         ExitCode::from(2)
@@ -113,6 +115,9 @@ struct Reporter {
     bar: Option<ProgressBar>,
     phase: Mutex<Option<Phase>>,
     last_logged: Mutex<usize>,
+    /// When the run started, and the last report of each phase (for the closing timings).
+    started: Instant,
+    phase_ends: Mutex<[Option<(Instant, usize)>; 2]>,
 }
 
 impl Reporter {
@@ -132,7 +137,34 @@ impl Reporter {
             bar,
             phase: Mutex::new(None),
             last_logged: Mutex::new(0),
+            started: Instant::now(),
+            phase_ends: Mutex::new([None; 2]),
         }
+    }
+
+    /// `CCT searches 61.2 s, scenarios 190.1 s (15.2/s), writing 3.4 s`: where a sweep's time
+    /// went, from the progress reports (after a resume, the rate also counts the scenarios the journal
+    /// already had).
+    fn timings(&self, total_s: f64) -> String {
+        let ends = *self.phase_ends.lock().unwrap_or_else(|e| e.into_inner());
+        let secs = |from: Instant, to: Instant| to.duration_since(from).as_secs_f64();
+        let mut parts = Vec::new();
+        let mut last = self.started;
+        if let Some((end, _)) = ends[0] {
+            parts.push(format!("CCT searches {:.1} s", secs(last, end)));
+            last = end;
+        }
+        if let Some((end, scenarios)) = ends[1] {
+            let s = secs(last, end);
+            parts.push(format!(
+                "scenarios {s:.1} s ({:.1}/s)",
+                scenarios as f64 / s.max(1e-9)
+            ));
+            last = end;
+        }
+        let tail = total_s - secs(self.started, last);
+        parts.push(format!("writing {tail:.1} s"));
+        parts.join(", ")
     }
 
     fn report(&self, p: Progress) {
@@ -140,6 +172,15 @@ impl Reporter {
             Phase::Cct => "CCTs",
             Phase::Scenarios => "scenarios",
         };
+        {
+            let slot = match p.phase {
+                Phase::Cct => 0,
+                Phase::Scenarios => 1,
+            };
+            let mut ends = self.phase_ends.lock().unwrap_or_else(|e| e.into_inner());
+            let done_here = ends[slot].map_or(0, |(_, n)| n);
+            ends[slot] = Some((Instant::now(), done_here.max(p.done)));
+        }
         let mut phase = self.phase.lock().unwrap_or_else(|e| e.into_inner());
         let new_phase = *phase != Some(p.phase);
         *phase = Some(p.phase);
