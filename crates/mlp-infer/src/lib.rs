@@ -47,6 +47,7 @@ mod net;
 mod nets;
 mod real;
 mod short_str;
+mod simd;
 #[doc(hidden)]
 pub mod testing;
 

@@ -14,13 +14,8 @@ pub(crate) trait Storage<T: Real> {
     fn set_widths(&mut self, net: &Name, widths: &[usize]) -> Result<(), LoadError>;
     /// Input taps and scaling (`n_in` long) and output ids and scaling (`n_out` long).
     fn io(&mut self) -> Io<'_, T>;
-    /// Layer `k`'s weights and bias.
+    /// Weights (row-major `[out][in]`, as in the file) and bias of layer `k`.
     fn layer(&mut self, k: usize) -> (&mut [T], &mut [T]);
-    /// Whether `layer` weights are column-major (`w[i * out + j]`, input i to output j) rather
-    /// than the file's row-major `[out][in]`.
-    fn column_major(&self) -> bool {
-        false
-    }
 }
 
 pub(crate) struct Io<'a, T> {
@@ -226,19 +221,9 @@ pub(crate) fn load_net<T: Real, S: Storage<T>>(
         let b = file.tensor(b_name.as_str())?;
         check_shape(&w_name, &w, &[rows as u64, cols as u64])?;
         check_shape(&b_name, &b, &[rows as u64])?;
-        let column_major = storage.column_major();
         let (w_dst, b_dst) = storage.layer(k);
-        for r in 0..rows {
-            for c in 0..cols {
-                let at = if column_major {
-                    c * rows + r
-                } else {
-                    r * cols + c
-                };
-                if let Some(slot) = w_dst.get_mut(at) {
-                    *slot = element::<T>(&w_name, &w, r * cols + c)?;
-                }
-            }
+        for (at, slot) in w_dst.iter_mut().enumerate().take(rows * cols) {
+            *slot = element::<T>(&w_name, &w, at)?;
         }
         for (r, slot) in b_dst.iter_mut().enumerate().take(rows) {
             *slot = element::<T>(&b_name, &b, r)?;

@@ -27,24 +27,6 @@ const PLACEHOLDER: OutputId = OutputId {
     lead: 0,
 };
 
-/// `(bias + Σ even-indexed w[i]·x[i]) + Σ odd-indexed w[i]·x[i]`, each sum in input order: the
-/// same order as [`Dense`]'s column-major layer, so a [`BoundedNet`] gives the same bits as the
-/// [`FixedNet`] of the same model.
-#[inline(always)]
-fn dot<T: Real>(bias: T, w: &[T], x: &[T]) -> T {
-    let (w2, w_rest) = w.as_chunks::<2>();
-    let (x2, x_rest) = x.as_chunks::<2>();
-    let (mut even, mut odd) = (bias, T::ZERO);
-    for (a, b) in w2.iter().zip(x2) {
-        even = even + a[0] * b[0];
-        odd = odd + a[1] * b[1];
-    }
-    for (&a, &b) in w_rest.iter().zip(x_rest) {
-        even = even + a * b;
-    }
-    even + odd
-}
-
 /// Contiguous stretches of taps: `len` inputs from `window[src..]` to `x[dst..]`. The thesis
 /// layout (30 columns at t, then at t−2) is two runs, so gathering is two copies.
 #[derive(Debug, Clone, Copy, Default)]
@@ -76,19 +58,24 @@ fn runs_of(index: &[u16], runs: &mut [Run]) -> usize {
     n
 }
 
-/// Raw inputs gathered from the window by runs, then scaled to [−1, 1]: `(x − min)·gain − 1`.
+/// Inputs gathered from the window by runs and scaled to [−1, 1] on the way:
+/// `(x − min)·gain − 1`.
 #[inline(always)]
 fn gather<T: Real>(window: &[T], runs: &[Run], lo: &[T], gain: &[T], x: &mut [T]) {
     for r in runs {
         let (src, dst, len) = (usize::from(r.src), usize::from(r.dst), usize::from(r.len));
-        // Runs come from taps checked at load (lag < depth), so both ranges are in bounds; the
+        // Runs come from taps checked at load (lag < depth), so every range is in bounds; the
         // `if let` keeps an impossible miss from panicking.
-        if let (Some(from), Some(to)) = (window.get(src..src + len), x.get_mut(dst..dst + len)) {
-            to.copy_from_slice(from);
+        if let (Some(from), Some(to), Some(lo), Some(gain)) = (
+            window.get(src..src + len),
+            x.get_mut(dst..dst + len),
+            lo.get(dst..dst + len),
+            gain.get(dst..dst + len),
+        ) {
+            for (((t, &f), &lo), &gain) in to.iter_mut().zip(from).zip(lo).zip(gain) {
+                *t = (f - lo) * gain - T::ONE;
+            }
         }
-    }
-    for ((xi, &lo), &gain) in x.iter_mut().zip(lo).zip(gain) {
-        *xi = (*xi - lo) * gain - T::ONE;
     }
 }
 
@@ -97,59 +84,33 @@ fn flat_index(tap: Tap) -> u16 {
     u16::from(tap.lag) * COLUMN_COUNT as u16 + u16::from(tap.column)
 }
 
-/// A dense layer of `IN` inputs and `OUT` outputs, weights column-major `[in][out]`: one input's
-/// weights to all outputs are contiguous, so a layer is `IN` vector multiply-adds over the outputs.
+/// A dense layer of `IN` inputs and `OUT` outputs, weights row-major `[out][in]` as in the file:
+/// each output is one [`Real::dot`] over a contiguous row, `OUT` independent chains of `IN / 4` vector
+/// adds, so the layer is bound by the multiply-add throughput rather than by add latency.
 #[derive(Debug, Clone)]
 pub struct Dense<T, const IN: usize, const OUT: usize> {
-    w: [[T; OUT]; IN],
+    w: [[T; IN]; OUT],
     b: [T; OUT],
 }
 
 impl<T: Real, const IN: usize, const OUT: usize> Dense<T, IN, OUT> {
     pub fn zeroed() -> Self {
         Dense {
-            w: [[T::ZERO; OUT]; IN],
+            w: [[T::ZERO; IN]; OUT],
             b: [T::ZERO; OUT],
         }
     }
 
-    /// `b + W·x` as two interleaved sums, `(b + Σ even inputs) + Σ odd inputs`, each in input
-    /// order: two independent chains of vector adds over the outputs instead of one, which made the
-    /// 60-input layer about 30 % faster than a per-output dot product here. The order is fixed, so
-    /// the result is the same bits on every run and machine.
+    /// `b + W·x`.
     #[inline(always)]
-    #[allow(
-        clippy::needless_range_loop,
-        reason = "the two chains read clearer indexed"
-    )]
     fn linear(&self, x: &[T; IN]) -> [T; OUT] {
-        let mut even = self.b;
-        let mut odd = [T::ZERO; OUT];
-        let (pairs, rest) = self.w.as_chunks::<2>();
-        let (x_pairs, x_rest) = x.as_chunks::<2>();
-        for (cols, xs) in pairs.iter().zip(x_pairs) {
-            for j in 0..OUT {
-                even[j] = even[j] + cols[0][j] * xs[0];
-                odd[j] = odd[j] + cols[1][j] * xs[1];
-            }
-        }
-        for (col, &xi) in rest.iter().zip(x_rest) {
-            for j in 0..OUT {
-                even[j] = even[j] + col[j] * xi;
-            }
-        }
-        for j in 0..OUT {
-            even[j] = even[j] + odd[j];
-        }
-        even
+        core::array::from_fn(|j| T::dot(self.b[j], &self.w[j], x))
     }
 
     #[inline(always)]
     fn tanh(&self, x: &[T; IN]) -> [T; OUT] {
         let mut y = self.linear(x);
-        for v in &mut y {
-            *v = v.tanh();
-        }
+        T::tanh_in_place(&mut y);
         y
     }
 
@@ -303,9 +264,6 @@ impl<T: Real, const IN: usize, const OUT: usize, L: Layers<T, IN, OUT>> Storage<
     }
     fn layer(&mut self, k: usize) -> (&mut [T], &mut [T]) {
         self.layers.layer(k)
-    }
-    fn column_major(&self) -> bool {
-        true
     }
 }
 
@@ -509,12 +467,10 @@ impl<T: Real, const P: usize, const W: usize, const L: usize> Net<T> for Bounded
             let w = &self.params[off..off + i * o];
             let bias = &self.params[off + i * o..off + i * o + o];
             for ((yj, &bj), row) in dst[..o].iter_mut().zip(bias).zip(w.chunks_exact(i)) {
-                *yj = dot(bj, row, &src[..i]);
+                *yj = T::dot(bj, row, &src[..i]);
             }
             if k + 1 < self.n_layers {
-                for v in &mut dst[..o] {
-                    *v = v.tanh();
-                }
+                T::tanh_in_place(&mut dst[..o]);
             }
             core::mem::swap(&mut src, &mut dst);
         }

@@ -3,6 +3,8 @@
 use core::fmt::Debug;
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
+use crate::simd;
+
 mod sealed {
     pub trait Sealed {}
     impl Sealed for f32 {}
@@ -42,6 +44,11 @@ pub trait Real:
     fn tanh(self) -> Self;
     fn atan2(self, x: Self) -> Self;
     fn sqrt(self) -> Self;
+    /// `bias + w·x` with four partial sums in a fixed order (see `simd::dot_portable`); SSE2 for
+    /// `f32` on x86-64, the same bits everywhere.
+    fn dot(bias: Self, w: &[Self], x: &[Self]) -> Self;
+    /// [`tanh`](Self::tanh) of every element of a layer, four lanes at a time for `f32`.
+    fn tanh_in_place(v: &mut [Self]);
 }
 
 impl Real for f32 {
@@ -82,6 +89,14 @@ impl Real for f32 {
     #[inline(always)]
     fn sqrt(self) -> Self {
         libm::sqrtf(self)
+    }
+    #[inline(always)]
+    fn dot(bias: Self, w: &[Self], x: &[Self]) -> Self {
+        simd::dot_f32(bias, w, x)
+    }
+    #[inline(always)]
+    fn tanh_in_place(v: &mut [Self]) {
+        simd::tanh_f32_in_place(v)
     }
 }
 
@@ -124,6 +139,16 @@ impl Real for f64 {
     fn sqrt(self) -> Self {
         libm::sqrt(self)
     }
+    #[inline(always)]
+    fn dot(bias: Self, w: &[Self], x: &[Self]) -> Self {
+        simd::dot_portable(bias, w, x)
+    }
+    #[inline(always)]
+    fn tanh_in_place(v: &mut [Self]) {
+        for y in v {
+            *y = libm::tanh(*y);
+        }
+    }
 }
 
 /// tanh in `f32` by the [13/6] rational minimax approximation Eigen uses
@@ -135,18 +160,7 @@ impl Real for f64 {
 /// `tanh_f32_error_is_below_stated_bound_against_libm_f64`); NaN stays NaN.
 #[inline(always)]
 pub fn tanh_f32(x: f32) -> f32 {
-    const CLAMP: f32 = 7.905_311;
-    const A1: f32 = 4.893_524_6e-3;
-    const A3: f32 = 6.372_619e-4;
-    const A5: f32 = 1.485_722_4e-5;
-    const A7: f32 = 5.122_297e-8;
-    const A9: f32 = -8.604_672e-11;
-    const A11: f32 = 2.000_188e-13;
-    const A13: f32 = -2.760_768_5e-16;
-    const B0: f32 = 4.893_525e-3;
-    const B2: f32 = 2.268_434_6e-3;
-    const B4: f32 = 1.185_347_1e-4;
-    const B6: f32 = 1.198_258_4e-6;
+    use tanh_coeffs::*;
     // Comparisons rather than f32::clamp: NaN must fall through (and be caught by the estimator's
     // output check), and this form compiles to minps/maxps.
     let x = if x > CLAMP { CLAMP } else { x };
@@ -163,6 +177,22 @@ pub fn tanh_f32(x: f32) -> f32 {
     q = x2 * q + B2;
     q = x2 * q + B0;
     p / q
+}
+
+/// Coefficients of [`tanh_f32`], shared with its four-lane form in `simd`.
+pub(crate) mod tanh_coeffs {
+    pub const CLAMP: f32 = 7.905_311;
+    pub const A1: f32 = 4.893_524_6e-3;
+    pub const A3: f32 = 6.372_619e-4;
+    pub const A5: f32 = 1.485_722_4e-5;
+    pub const A7: f32 = 5.122_297e-8;
+    pub const A9: f32 = -8.604_672e-11;
+    pub const A11: f32 = 2.000_188e-13;
+    pub const A13: f32 = -2.760_768_5e-16;
+    pub const B0: f32 = 4.893_525e-3;
+    pub const B2: f32 = 2.268_434_6e-3;
+    pub const B4: f32 = 1.185_347_1e-4;
+    pub const B6: f32 = 1.198_258_4e-6;
 }
 
 #[cfg(test)]

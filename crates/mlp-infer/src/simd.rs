@@ -1,0 +1,252 @@
+//! The two hot loops of a push, dot products and tanh over a layer, written once portably and once
+//! in SSE2 for `f32` on x86-64 (SSE2 is part of the x86-64 baseline, so no runtime detection).
+//!
+//! Both forms do the same IEEE operations in the same order, lane by lane, so they give the same
+//! bits (tests below): a model evaluates identically on every machine and in [`FixedNet`] and
+//! [`BoundedNet`]. The SSE2 form exists because LLVM vectorized the portable dot only two lanes
+//! wide; it cut the three-net push by about a quarter and the bounded one by a quarter to a half.
+//! Its one `unsafe` is entering a `#[target_feature(enable = "sse2")]` function, which the build
+//! configuration guarantees (see `sse`); loads are `_mm_set_ps` from arrays (`movups`), no raw
+//! pointers.
+//!
+//! [`FixedNet`]: crate::FixedNet
+//! [`BoundedNet`]: crate::BoundedNet
+
+use crate::real::Real;
+
+/// Partial sums of a dot product: input `i` of the first `n − n % 4` goes to lane `i % LANES`,
+/// one SSE register of `f32`.
+pub(crate) const LANES: usize = 4;
+
+/// `(((s₀ + s₂) + (s₁ + s₃)) + t₀) + …`: lane `l` sums `w[i]·x[i]` over `i ≡ l (mod 4)` in input
+/// order, lane 0 starting from `bias`; the `n % 4` trailing products `tⱼ` are added one by one
+/// after the lanes. Four independent add chains instead of one, and no remainder to pad (a padded
+/// tail costs a store-to-load round trip through the stack on every row). `w` and `x` have the
+/// same length (callers pass a weight row and its layer input).
+#[inline(always)]
+pub(crate) fn dot_portable<T: Real>(bias: T, w: &[T], x: &[T]) -> T {
+    let (w4, w_rest) = w.as_chunks::<LANES>();
+    let (x4, x_rest) = x.as_chunks::<LANES>();
+    let mut acc = [bias, T::ZERO, T::ZERO, T::ZERO];
+    for (a, b) in w4.iter().zip(x4) {
+        for ((s, &a), &b) in acc.iter_mut().zip(a).zip(b) {
+            *s = *s + a * b;
+        }
+    }
+    let mut total = (acc[0] + acc[2]) + (acc[1] + acc[3]);
+    for (&a, &b) in w_rest.iter().zip(x_rest) {
+        total = total + a * b;
+    }
+    total
+}
+
+/// [`crate::tanh_f32`] on every element.
+#[cfg(any(test, not(all(target_arch = "x86_64", target_feature = "sse2"))))]
+#[inline(always)]
+pub(crate) fn tanh_f32_portable(v: &mut [f32]) {
+    for y in v {
+        *y = crate::real::tanh_f32(*y);
+    }
+}
+
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+pub(crate) use sse::{dot_f32, tanh_f32_in_place};
+
+#[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+#[inline(always)]
+pub(crate) fn dot_f32(bias: f32, w: &[f32], x: &[f32]) -> f32 {
+    dot_portable(bias, w, x)
+}
+
+#[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+#[inline(always)]
+pub(crate) fn tanh_f32_in_place(v: &mut [f32]) {
+    tanh_f32_portable(v)
+}
+
+/// Each kernel is a `#[target_feature(enable = "sse2")]` function (where the intrinsics are safe)
+/// behind an `#[inline(always)]` wrapper. SSE2 is enabled for the whole build on every x86-64
+/// target (the module is compiled only then), so the callee's features are a subset of every
+/// caller's and LLVM inlines it like any other function.
+#[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
+mod sse {
+    use core::arch::x86_64::{
+        __m128, _mm_add_ps, _mm_add_ss, _mm_cvtss_f32, _mm_div_ps, _mm_max_ps, _mm_min_ps,
+        _mm_movehl_ps, _mm_mul_ps, _mm_set_ps, _mm_set_ss, _mm_set1_ps, _mm_shuffle_ps,
+    };
+
+    use super::LANES;
+    use crate::real::tanh_coeffs::*;
+
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn load(a: &[f32; LANES]) -> __m128 {
+        _mm_set_ps(a[3], a[2], a[1], a[0])
+    }
+
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn to_array(v: __m128) -> [f32; LANES] {
+        [
+            _mm_cvtss_f32(v),
+            _mm_cvtss_f32(_mm_shuffle_ps::<0b01_01_01_01>(v, v)),
+            _mm_cvtss_f32(_mm_shuffle_ps::<0b10_10_10_10>(v, v)),
+            _mm_cvtss_f32(_mm_shuffle_ps::<0b11_11_11_11>(v, v)),
+        ]
+    }
+
+    /// [`super::dot_portable`] for `f32`, the four lanes in one register.
+    #[inline(always)]
+    pub(crate) fn dot_f32(bias: f32, w: &[f32], x: &[f32]) -> f32 {
+        // SAFETY: `dot` only requires SSE2, which this build enables statically (the module's
+        // `cfg`), so every x86-64 CPU it can run on has it.
+        unsafe { dot(bias, w, x) }
+    }
+
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn dot(bias: f32, w: &[f32], x: &[f32]) -> f32 {
+        let (w4, w_rest) = w.as_chunks::<LANES>();
+        let (x4, x_rest) = x.as_chunks::<LANES>();
+        let mut acc = _mm_set_ss(bias);
+        for (a, b) in w4.iter().zip(x4) {
+            acc = _mm_add_ps(acc, _mm_mul_ps(load(a), load(b)));
+        }
+        // Lane 0 starts from the bias; [s0 + s2, s1 + s3, ..] then (s0 + s2) + (s1 + s3).
+        let pairs = _mm_add_ps(acc, _mm_movehl_ps(acc, acc));
+        let mut total = _mm_cvtss_f32(_mm_add_ss(
+            pairs,
+            _mm_shuffle_ps::<0b01_01_01_01>(pairs, pairs),
+        ));
+        for (&a, &b) in w_rest.iter().zip(x_rest) {
+            total += a * b;
+        }
+        total
+    }
+
+    /// [`crate::tanh_f32`] on four lanes, the same operations in the same order.
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn tanh4(x: __m128) -> __m128 {
+        let splat = _mm_set1_ps;
+        // minps/maxps return their second operand when either is NaN, so NaN passes through
+        // exactly as the scalar `if x > CLAMP { CLAMP } else { x }` lets it.
+        let x = _mm_min_ps(splat(CLAMP), x);
+        let x = _mm_max_ps(splat(-CLAMP), x);
+        let x2 = _mm_mul_ps(x, x);
+        let step = |acc: __m128, c: f32| _mm_add_ps(_mm_mul_ps(x2, acc), splat(c));
+        let mut p = _mm_add_ps(_mm_mul_ps(x2, splat(A13)), splat(A11));
+        p = step(p, A9);
+        p = step(p, A7);
+        p = step(p, A5);
+        p = step(p, A3);
+        p = step(p, A1);
+        p = _mm_mul_ps(p, x);
+        let mut q = _mm_add_ps(_mm_mul_ps(x2, splat(B6)), splat(B4));
+        q = step(q, B2);
+        q = step(q, B0);
+        _mm_div_ps(p, q)
+    }
+
+    /// tanh of every element, four at a time, the remainder by the scalar form.
+    #[inline(always)]
+    pub(crate) fn tanh_f32_in_place(v: &mut [f32]) {
+        // SAFETY: as in `dot_f32`, SSE2 is enabled for the whole build.
+        unsafe { tanh_layer(v) }
+    }
+
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn tanh_layer(v: &mut [f32]) {
+        let (chunks, rest) = v.as_chunks_mut::<4>();
+        for c in chunks {
+            *c = to_array(tanh4(load(c)));
+        }
+        for y in rest {
+            *y = crate::real::tanh_f32(*y);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::vec::Vec;
+
+    /// SplitMix64 in [−2, 2): reproducible inputs, sign and magnitude varied.
+    fn values(seed: u64, n: usize) -> Vec<f32> {
+        let mut s = seed;
+        (0..n)
+            .map(|_| {
+                s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
+                let mut z = s;
+                z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+                z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+                z ^= z >> 31;
+                (z >> 40) as f32 / (1u64 << 24) as f32 * 4.0 - 2.0
+            })
+            .collect()
+    }
+
+    #[test]
+    fn sse_dot_gives_the_bits_of_the_portable_dot_for_every_length() {
+        // Reference: the portable four-lane dot (scalar IEEE operations in the documented order);
+        // the bound is exact equality because the lanes do the same operations in the same order.
+        for n in 0..=130 {
+            let (w, x) = (values(n as u64, n), values(1000 + n as u64, n));
+            let a = dot_f32(0.25, &w, &x);
+            let b = dot_portable(0.25_f32, &w, &x);
+            assert_eq!(a.to_bits(), b.to_bits(), "length {n}");
+        }
+    }
+
+    #[test]
+    fn dot_is_within_rounding_of_the_f64_sum() {
+        // Reference: the same dot product accumulated in f64 (error of an n-term f32 sum is below
+        // n·eps·Σ|wᵢxᵢ|, Higham, Accuracy and Stability of Numerical Algorithms, §4.2).
+        let (w, x) = (values(1, 60), values(2, 60));
+        let exact: f64 = 0.5
+            + w.iter()
+                .zip(&x)
+                .map(|(&a, &b)| f64::from(a) * f64::from(b))
+                .sum::<f64>();
+        let bound: f64 = 60.0
+            * f64::from(f32::EPSILON)
+            * (0.5
+                + w.iter()
+                    .zip(&x)
+                    .map(|(&a, &b)| (f64::from(a) * f64::from(b)).abs())
+                    .sum::<f64>());
+        assert!((f64::from(dot_f32(0.5, &w, &x)) - exact).abs() <= bound);
+    }
+
+    #[test]
+    fn layer_tanh_gives_the_bits_of_scalar_tanh_f32() {
+        // Reference: crate::tanh_f32, itself checked against libm's f64 tanh (real.rs). Special
+        // values included: NaN must stay NaN, ±inf saturate, -0 keeps its sign.
+        let mut xs: Vec<f32> = (-4000..=4000).map(|k| k as f32 * 0.0025).collect();
+        xs.extend([
+            f32::NAN,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            -0.0,
+            0.0,
+            1e-30,
+            -7.9,
+            8.0,
+        ]);
+        for len in [xs.len(), 1, 2, 3, 5, 10] {
+            let mut v = xs[..len].to_vec();
+            tanh_f32_in_place(&mut v);
+            let mut r = xs[..len].to_vec();
+            tanh_f32_portable(&mut r);
+            for (k, (a, b)) in v.iter().zip(&r).enumerate() {
+                assert!(
+                    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                    "x = {} gives {a} vs {b}",
+                    xs[k]
+                );
+            }
+        }
+    }
+}
