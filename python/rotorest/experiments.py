@@ -1,0 +1,566 @@
+"""The thesis's experiments (Chapter 5 §5.3, Chapter 4) as named configurations, and their runner.
+
+Each :class:`Experiment` says which PMU columns at which lags feed which nets (outputs, hidden
+widths), which scenarios take part (fault-type filter), whether the thesis's measurement noise is
+added, and how the nets are trained. :func:`run` trains them on the learning split (early stopping
+on its validation part), evaluates them on the learning and test splits as the thesis's tables
+do, evaluates the classical baseline (eq. 1.1-1.2) on the same test rows, and writes the model,
+``metrics.json`` and ``predictions.npz`` to a directory.
+
+>>> get("sincos-60-10-10").widths()
+{'sin_delta': [60, 10, 10, 1], 'cos_delta': [60, 10, 10, 1]}
+>>> sorted(EXPERIMENTS)[:2]
+['ahead-60-8-8-60-15-5', 'ahead-60-8-8-60-15-5-noise']
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass, field, replace
+from types import SimpleNamespace
+from typing import Any
+
+import numpy as np
+
+from rotorest import baseline, metrics
+from rotorest.mlp import COLUMNS, OUTPUTS, SIGNALS, input_names
+
+THESIS_NOISE_PU = 0.02
+"""Half-width of the thesis's uniform additive noise on voltage and current magnitudes (§4)."""
+
+REPORT_RATE_HZ = 60.0
+QUANT = ("mag_pu", "ang_rad")
+F0_HZ = 60.0
+
+# mis-reduced plant seen from BUS 2000 (pu on the 100 MVA system base): five 210 MVA units with
+# X'd = 0.24 pu in parallel, behind five 150 MVA step-up transformers with X = 0.1 pu in parallel
+# (docs/test-systems.md, Tables 5.1 and 5.6). Eq. 1.1 adds the transformer to X' (the PMU is on
+# the EHV side).
+MIS_REDUCED_X_PU = 0.24 * 100.0 / 210.0 / 5 + 0.1 * 100.0 / 150.0 / 5
+
+PHASE_A_COLUMNS = tuple(f"{s}_a_{part}" for s in SIGNALS for part in ("mag_pu", "ang_rad"))
+"""Phase A only (Table 5.18's 20-input nets: these 10 at t and t-2)."""
+
+
+@dataclass(frozen=True)
+class NetSpec:
+    """One net: its name in the model file, its outputs and hidden widths."""
+
+    name: str
+    outputs: tuple[str, ...]
+    hidden: tuple[int, ...]
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """A named configuration of §5.3 or Chapter 4 (see :data:`EXPERIMENTS`)."""
+
+    name: str
+    description: str
+    nets: tuple[NetSpec, ...]
+    columns: tuple[str, ...] = COLUMNS
+    lags: tuple[int, ...] = (0, 2)
+    fault_types: tuple[str, ...] | None = None
+    noise_magnitude_pu: float = 0.0
+    optimizer: str = "lbfgs"
+    max_epochs: int = 300
+    patience: int = 10
+    thesis_tables: tuple[str, ...] = ()
+    thesis: dict[str, float] = field(default_factory=dict)
+    """Published figures to quote beside ours, keyed like our metrics (``quantity.stat``)."""
+
+    def inputs(self) -> list[str]:
+        return input_names(self.lags, self.columns)
+
+    def widths(self) -> dict[str, list[int]]:
+        n_in = len(self.inputs())
+        return {n.name: [n_in, *n.hidden, len(n.outputs)] for n in self.nets}
+
+    def outputs(self) -> list[str]:
+        return [o for n in self.nets for o in n.outputs]
+
+
+def _noisy(e: Experiment) -> Experiment:
+    return replace(
+        e,
+        name=f"{e.name}-noise",
+        description=f"{e.description}; thesis noise U(±0.02) pu on magnitudes",
+        noise_magnitude_pu=THESIS_NOISE_PU,
+        thesis={},
+    )
+
+
+_SINCOS_10 = (
+    NetSpec("sin_delta", ("sin_delta",), (10, 10)),
+    NetSpec("cos_delta", ("cos_delta",), (10, 10)),
+)
+
+_BASE: list[Experiment] = [
+    Experiment(
+        "direct-delta-90-20",
+        "δ as a direct output, 90 inputs (t, t-1, t-2), 20 hidden: fails on unstable cases "
+        "because δ is unbounded while the inputs are wrapped",
+        (NetSpec("delta", ("delta_rad",), (20,)),),
+        lags=(0, 1, 2),
+        thesis_tables=("5.13",),
+        thesis={"delta_deg.test.min": -461.77, "delta_deg.test.max": 568.24},
+    ),
+    Experiment(
+        "sincos-20-8-8-3ph",
+        "sin δ and cos δ, phase A only at t and t-2, three-phase faults",
+        (
+            NetSpec("sin_delta", ("sin_delta",), (8, 8)),
+            NetSpec("cos_delta", ("cos_delta",), (8, 8)),
+        ),
+        columns=PHASE_A_COLUMNS,
+        fault_types=("3ph",),
+        thesis_tables=("5.18",),
+        thesis={
+            "sin_delta.test.mse_scaled": 0.0054,
+            "cos_delta.test.mse_scaled": 0.0018,
+            "delta_deg.test.std": 3.73,
+            "delta_deg.test.min": -32.4,
+            "delta_deg.test.max": 26.5,
+        },
+    ),
+    Experiment(
+        "sincos-60-10-10",
+        "sin δ and cos δ, all 30 quantities at t and t-2, all faults",
+        _SINCOS_10,
+        thesis_tables=("5.19",),
+        thesis={
+            "sin_delta.test.mse_scaled": 0.0041,
+            "cos_delta.test.mse_scaled": 0.00144,
+            "sin_delta.test.correlation": 0.9963,
+            "cos_delta.test.correlation": 0.9988,
+            "delta_deg.test.std": 3.73,
+        },
+    ),
+    *(
+        Experiment(
+            f"omega-60-{h}-{h}",
+            f"ω, all 30 quantities at t and t-2, {h}-{h} hidden",
+            (NetSpec("omega", ("omega_pu",), (h, h)),),
+            thesis_tables=("5.20",),
+            thesis=thesis,
+        )
+        for h, thesis in (
+            (
+                10,
+                {
+                    "omega_pu.test.correlation": 0.997,
+                    "omega_pu.test.min": -32.74e-3,
+                    "omega_pu.test.max": 59.76e-3,
+                    "omega_pu.test.mean": 14.55e-6,
+                    "omega_pu.test.std": 1.69e-3,
+                },
+            ),
+            (8, {"omega_pu.test.std": 2.35e-3}),
+            (5, {"omega_pu.test.std": 3.57e-3}),
+        )
+    ),
+    Experiment(
+        "ahead-60-8-8-60-15-5",
+        "δ (sin, cos; 60-8-8) and ω (60-15-5) one cycle ahead",
+        (
+            NetSpec("sin_delta_next", ("sin_delta@t+1",), (8, 8)),
+            NetSpec("cos_delta_next", ("cos_delta@t+1",), (8, 8)),
+            NetSpec("omega_next", ("omega_pu@t+1",), (15, 5)),
+        ),
+        thesis_tables=("5.21", "5.22"),
+        thesis={
+            "sin_delta@t+1.test.correlation": 0.993,
+            "cos_delta@t+1.test.correlation": 0.998,
+            "sin_delta@t+1.test.std": 49.1e-3,
+            "cos_delta@t+1.test.std": 38.4e-3,
+            "delta_deg@t+1.test.min": -29.9,
+            "delta_deg@t+1.test.max": 45.8,
+            "omega_pu@t+1.test.std": 1.87e-3,
+            "omega_pu@t+1.test.min": -37.3e-3,
+            "omega_pu@t+1.test.max": 26.7e-3,
+        },
+    ),
+    Experiment(
+        "multi-60-20-20",
+        "one net for sin δ, cos δ and ω (multi-output, ours)",
+        (NetSpec("rotor", ("sin_delta", "cos_delta", "omega_pu"), (20, 20)),),
+    ),
+    Experiment(
+        "multi-ahead-60-25-25",
+        "one net for sin δ, cos δ, ω and their values one cycle ahead (multi-output, ours)",
+        (NetSpec("rotor", OUTPUTS, (25, 25)),),
+    ),
+]
+
+EXPERIMENTS: dict[str, Experiment] = {
+    e.name: e
+    for e in [
+        *_BASE,
+        *(_noisy(e) for e in _BASE if not e.name.startswith("direct")),
+    ]
+}
+"""Every named experiment; ``…-noise`` variants add the thesis's measurement noise."""
+
+
+def get(name: str) -> Experiment:
+    """The experiment called ``name``; ``ValueError`` listing the known names otherwise."""
+    try:
+        return EXPERIMENTS[name]
+    except KeyError:
+        known = ", ".join(sorted(EXPERIMENTS))
+        raise ValueError(f"unknown experiment '{name}'; known: {known}") from None
+
+
+def make_net(inputs: Sequence[str], outputs: Sequence[str], hidden: Sequence[int]) -> Any:
+    """A float64 :class:`~rotorest.mlp.RotorMLP`. Outputs the model format has no name for (the
+    direct ``delta_rad`` of Table 5.13) give a research net: trained and evaluated like the others
+    but not exportable (``net.exportable`` is False)."""
+    import torch
+
+    from rotorest.mlp import RotorMLP
+
+    research = [o for o in outputs if o.removesuffix("@t") not in OUTPUTS]
+    placeholder = list(outputs) if not research else list(OUTPUTS[: len(outputs)])
+    net = RotorMLP(inputs, placeholder, hidden, dtype=torch.float64)
+    net.outputs = [o.removesuffix("@t") for o in outputs]
+    net.exportable = not research
+    return net
+
+
+# ---------------------------------------------------------------------------------------------
+# Data: the dataset helper's API (rotorest.dataset), adapted in one place.
+
+
+def _truth_targets(outputs: Sequence[str]) -> list[str]:
+    """Truth columns needed to judge ``outputs``: δ for sin/cos pairs (wrap-aware angle error)."""
+    need = list(outputs)
+    for now in ("", "@t+1"):
+        if f"sin_delta{now}" in outputs and f"delta_rad{now}" not in need:
+            need.append(f"delta_rad{now}")
+    return need
+
+
+def select_scenarios(ds: Any, indices: np.ndarray, fault_types: Sequence[str] | None) -> np.ndarray:
+    """``indices`` restricted to the fault types (``None``: all) and to simulated scenarios."""
+    indices = np.asarray(indices, dtype=np.int64)
+    sc = ds.scenarios
+    keep = np.asarray(sc.ok)[indices]
+    if fault_types is not None:
+        known = set(np.unique(sc.fault_type).tolist())
+        unknown = [f for f in fault_types if f not in known]
+        if unknown:
+            raise ValueError(f"fault types {unknown} are not in the dataset (it has {known})")
+        keep &= np.isin(sc.fault_type[indices], list(fault_types))
+    return indices[keep]
+
+
+def split(ds: Any, seed: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(train, validation, test) scenario indices of the dataset's thesis split: the nets fit
+    ``train`` and stop early on ``validation`` (together the thesis's learning set)."""
+    parts = ds.split(seed=seed)
+    return parts.train, parts.validation, parts.test
+
+
+def add_magnitude_noise(
+    x: np.ndarray,
+    names: Sequence[str],
+    scenario: np.ndarray,
+    time_s: np.ndarray,
+    half_width_pu: float,
+    seed: int,
+) -> np.ndarray:
+    """The thesis's noise (§4: uniform in [-0.02, 0.02] added to voltage and current magnitudes
+    only) on a lagged table: drawn per scenario, PMU report and column, so a report seen at
+    several lags carries the same noise, as a noisy PMU would give it."""
+    from rotorest.mlp import parse_input
+
+    x = np.array(x, dtype=np.float64, copy=True)
+    if half_width_pu <= 0.0:
+        return x
+    report = np.rint(np.asarray(time_s) * REPORT_RATE_HZ).astype(np.int64)
+    scen = np.asarray(scenario, dtype=np.int64)
+    parsed = [parse_input(n) for n in names]
+    mag = [j for j, (base, _) in enumerate(parsed) if base.endswith("_mag_pu")]
+    max_lag = max(lag for _, lag in parsed)
+    n_reports = int(report.max()) + 1 + max_lag
+    for s in np.unique(scen):
+        rows = np.flatnonzero(scen == s)
+        rng = np.random.default_rng([seed, int(s)])
+        table = rng.uniform(-half_width_pu, half_width_pu, size=(n_reports, len(COLUMNS)))
+        for j in mag:
+            base, lag = parsed[j]
+            x[rows, j] += table[report[rows] - lag + max_lag, COLUMNS.index(base)]
+    return x
+
+
+def _table(ds: Any, e: Experiment, scenarios: np.ndarray, seed: int) -> SimpleNamespace:
+    rows = ds.rows(
+        inputs=list(e.columns),
+        lags=tuple(e.lags),
+        targets=_truth_targets(e.outputs()),
+        scenarios=scenarios,
+    )
+    x = add_magnitude_noise(
+        rows.x, rows.input_names, rows.scenario, rows.time_s, e.noise_magnitude_pu, seed
+    )
+    return SimpleNamespace(
+        x=x,
+        y=np.asarray(rows.y, dtype=np.float64),
+        input_names=list(rows.input_names),
+        output_names=[o.removesuffix("@t") for o in rows.output_names],
+        scenario=np.asarray(rows.scenario),
+        time_s=np.asarray(rows.time_s),
+    )
+
+
+def _columns(t: SimpleNamespace, names: Sequence[str]) -> SimpleNamespace:
+    idx = [t.output_names.index(n) for n in names]
+    return SimpleNamespace(
+        x=t.x, y=t.y[:, idx], input_names=t.input_names, output_names=list(names)
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# Evaluation.
+
+
+def evaluate(
+    estimates: dict[str, np.ndarray], truth: dict[str, np.ndarray], scaled_mse: dict[str, float]
+) -> dict[str, dict[str, float]]:
+    """The thesis's table columns per quantity: outputs as they are (MSE also on scaled
+    targets), and δ recovered as atan2(sin, cos) in degrees with a wrap-aware error."""
+    out: dict[str, dict[str, float]] = {}
+    for name, est in estimates.items():
+        stats = metrics.error_stats(est - truth[name], est, truth[name]).as_dict()
+        if name in scaled_mse:
+            stats["mse_scaled"] = scaled_mse[name]
+        out[name] = stats
+    for now in ("", "@t+1"):
+        s, c = f"sin_delta{now}", f"cos_delta{now}"
+        if s in estimates and c in estimates and f"delta_rad{now}" in truth:
+            d_est = np.arctan2(estimates[s], estimates[c])
+            d_true = truth[f"delta_rad{now}"]
+            err = metrics.angle_error_deg(d_est, d_true)
+            # Correlation of the angle on the circle: of the estimate unwrapped onto the truth.
+            est_deg = np.degrees(d_true) + err
+            out[f"delta_deg{now}"] = metrics.error_stats(err, est_deg, np.degrees(d_true)).as_dict()
+    if "delta_rad" in estimates:
+        err = np.degrees(estimates["delta_rad"] - truth["delta_rad"])
+        out["delta_deg"] = metrics.error_stats(
+            err, np.degrees(estimates["delta_rad"]), np.degrees(truth["delta_rad"])
+        ).as_dict()
+    return out
+
+
+def classical_baseline(
+    ds: Any, learn: np.ndarray, test: np.ndarray, x_pu: float = MIS_REDUCED_X_PU
+) -> tuple[dict[str, dict[str, dict[str, float]]], dict[str, np.ndarray]]:
+    """Eq. 1.1-1.2 on the test rows (t ≥ 2 like the nets). The plant's current is the sum of the
+    currents leaving BUS 2000 (TL1-TL3 and T6); X' includes the step-up transformer. The angle
+    of E' differs from the rotor angle by a constant (the transformer's 30° shift, the rotor's
+    load angle behind X'), taken as the mean pre-fault error on the learning scenarios and
+    removed, reported as ``offset_deg``; statistics without that correction are under
+    ``delta_deg_raw``."""
+
+    def angles(scen: np.ndarray) -> tuple[np.ndarray, np.ndarray, SimpleNamespace]:
+        rows = ds.rows(
+            inputs=list(COLUMNS),
+            lags=(0, 1, 2),
+            targets=["delta_rad", "omega_pu"],
+            scenarios=scen,
+        )
+        x = np.asarray(rows.x)
+        name_idx = {n: k for k, n in enumerate(rows.input_names)}
+        phasors: dict[str, list[np.ndarray]] = {"v": [], "i": []}
+        for suffix in ("@t-1", "@t"):
+
+            def pos(signal: str, suffix: str = suffix) -> np.ndarray:
+                cols = [[name_idx[f"{signal}_{p}_{q}{suffix}"] for p in "abc"] for q in QUANT]
+                return baseline.positive_sequence(x[:, cols[0]], x[:, cols[1]])
+
+            phasors["v"].append(pos("v_bus2000"))
+            phasors["i"].append(sum(pos(s) for s in ("i_tl1", "i_tl2", "i_tl3", "i_load")))
+        # (n, 2) series δ(t-1), δ(t): eq. 1.1 unwraps along it, eq. 1.2 differences it.
+        pair = baseline.classical_rotor_angle_rad(
+            np.stack(phasors["v"], axis=-1), np.stack(phasors["i"], axis=-1), x_pu
+        )
+        omega = baseline.classical_speed_pu(pair, 1.0 / REPORT_RATE_HZ, F0_HZ)[:, 1]
+        return pair[:, 1], omega, rows
+
+    d_learn, _, rows_learn = angles(learn)
+    y_learn = np.asarray(rows_learn.y)
+    # Pre-fault rows only: during a fault the classical model is meaningless (V ≈ 0 at the bus).
+    fault_s = ds.scenarios.fault_time_s[rows_learn.scenario]
+    before = np.asarray(rows_learn.time_s) < fault_s
+    if not np.any(before):
+        before = np.ones(len(d_learn), dtype=bool)
+    offset = float(np.angle(np.mean(np.exp(1j * (d_learn - y_learn[:, 0]))[before])))
+    d_test, w_test, rows_test = angles(test)
+    y = np.asarray(rows_test.y)
+    d_corr = d_test - offset
+    err = metrics.angle_error_deg(d_corr, y[:, 0])
+    stats = {
+        "delta_deg": metrics.error_stats(
+            err, np.degrees(y[:, 0]) + err, np.degrees(y[:, 0])
+        ).as_dict(),
+        "delta_deg_raw": metrics.error_stats(
+            metrics.angle_error_deg(d_test, y[:, 0]),
+            np.degrees(d_test),
+            np.degrees(y[:, 0]),
+        ).as_dict(),
+        "omega_pu": metrics.error_stats(w_test - y[:, 1], w_test, y[:, 1]).as_dict(),
+    }
+    stats["delta_deg"]["offset_deg"] = float(np.degrees(offset))
+    preds = {
+        "scenario": np.asarray(rows_test.scenario),
+        "time_s": np.asarray(rows_test.time_s),
+        "delta_rad": d_corr,
+        "omega_pu": w_test,
+    }
+    return {"test": stats}, preds
+
+
+# ---------------------------------------------------------------------------------------------
+# Running.
+
+
+@dataclass
+class RunOptions:
+    seed: int = 0
+    threads: int | None = 1
+    device: str | None = None
+    optimizer: str | None = None
+    max_epochs: int | None = None
+
+
+def run(
+    ds: Any,
+    e: Experiment,
+    out_dir: str | os.PathLike[str] | None,
+    options: RunOptions | None = None,
+    log: Any = None,
+) -> dict[str, Any]:
+    """Trains, evaluates and (if ``out_dir``) writes one experiment; returns its metrics."""
+    import torch
+
+    from rotorest.train import fit, predict
+
+    opt = options or RunOptions()
+    say = log or (lambda _msg: None)
+    t0 = time.perf_counter()
+    train, val, test = (select_scenarios(ds, part, e.fault_types) for part in split(ds, opt.seed))
+    for what, part in (("training", train), ("validation", val), ("test", test)):
+        if not len(part):
+            raise ValueError(f"experiment '{e.name}': no {what} scenario in the dataset")
+    learn = np.sort(np.concatenate([train, val]))
+    parts = {"train": train, "val": val, "learn": learn, "test": test}
+    tables = {k: _table(ds, e, s, opt.seed) for k, s in parts.items()}
+    table_s = time.perf_counter() - t0
+    say(f"{e.name}: tables {table_s:.2f} s ({len(tables['train'].x)} training rows)")
+
+    nets: dict[str, Any] = {}
+    net_info: dict[str, Any] = {}
+    estimates: dict[str, dict[str, np.ndarray]] = {"learn": {}, "test": {}}
+    scaled: dict[str, dict[str, float]] = {"learn": {}, "test": {}}
+    for spec in e.nets:
+        net = make_net(tables["train"].input_names, spec.outputs, spec.hidden)
+        result = fit(
+            net,
+            _columns(tables["train"], spec.outputs),
+            _columns(tables["val"], spec.outputs),
+            optimizer=opt.optimizer or e.optimizer,
+            max_epochs=opt.max_epochs or e.max_epochs,
+            patience=e.patience,
+            seed=opt.seed,
+            device=opt.device,
+            threads=opt.threads,
+        )
+        say(
+            f"{e.name}/{spec.name}: {result.stop_reason} after {result.epochs} epochs, "
+            f"val MSE {result.best_val_mse:.3e}, {result.seconds:.1f} s"
+        )
+        nets[spec.name] = net
+        net_info[spec.name] = {"widths": net.widths, "fit": result.as_dict()}
+        for part in ("learn", "test"):
+            t = _columns(tables[part], spec.outputs)
+            est = predict(net, t.x)
+            with torch.no_grad():
+                y_s = net.scale_outputs(torch.as_tensor(t.y, dtype=torch.float64))
+                e_s = net.scale_outputs(torch.as_tensor(est, dtype=torch.float64))
+                mse_s = torch.mean((e_s - y_s) ** 2, dim=0).numpy()
+            for k, o in enumerate(spec.outputs):
+                estimates[part][o] = est[:, k]
+                scaled[part][o] = float(mse_s[k])
+    train_s = time.perf_counter() - t0 - table_s
+
+    quantities: dict[str, Any] = {}
+    for part in ("learn", "test"):
+        t = tables[part]
+        truth = {n: t.y[:, k] for k, n in enumerate(t.output_names)}
+        for q, stats in evaluate(estimates[part], truth, scaled[part]).items():
+            quantities.setdefault(q, {})[part] = stats
+
+    base_stats, base_preds = classical_baseline(ds, learn, test)
+    result = {
+        "experiment": e.name,
+        "description": e.description,
+        "config": {**asdict(e), "inputs": e.inputs()},
+        "options": asdict(opt),
+        "scenarios": {k: len(v) for k, v in parts.items()},
+        "rows": {k: len(t.x) for k, t in tables.items()},
+        "nets": net_info,
+        "quantities": quantities,
+        "baseline": base_stats,
+        "thesis": {"tables": list(e.thesis_tables), "figures": e.thesis},
+        "seconds": {"tables": table_s, "training": train_s},
+    }
+    if out_dir is not None:
+        _write(out_dir, e, nets, result, tables["test"], estimates["test"], ds, base_preds)
+    return result
+
+
+def _write(
+    out_dir: str | os.PathLike[str],
+    e: Experiment,
+    nets: dict[str, Any],
+    result: dict[str, Any],
+    test: SimpleNamespace,
+    estimates: dict[str, np.ndarray],
+    ds: Any,
+    base_preds: dict[str, np.ndarray],
+) -> None:
+    from rotorest import export
+
+    os.makedirs(out_dir, exist_ok=True)
+    exportable = {n: net for n, net in nets.items() if getattr(net, "exportable", True)}
+    if exportable:
+        export.export(
+            os.path.join(out_dir, "model.safetensors"),
+            exportable,
+            metadata={"training": json.dumps({"experiment": e.name, **result["options"]})},
+        )
+    with open(os.path.join(out_dir, "metrics.json"), "w") as f:
+        json.dump(result, f, indent=1, default=float)
+    sc = ds.scenarios
+    arrays: dict[str, np.ndarray] = {
+        "scenario": test.scenario,
+        "time_s": test.time_s,
+        "stable": sc.stable[test.scenario],
+        "fault_type": sc.fault_type[test.scenario],
+        "fault_duration_s": sc.fault_duration_s[test.scenario],
+    }
+    for k, n in enumerate(test.output_names):
+        arrays[f"true:{n}"] = test.y[:, k]
+    for n, v in estimates.items():
+        arrays[f"est:{n}"] = v
+    for now in ("", "@t+1"):
+        if f"sin_delta{now}" in estimates and f"cos_delta{now}" in estimates:
+            arrays[f"est:delta_rad{now}"] = np.arctan2(
+                estimates[f"sin_delta{now}"], estimates[f"cos_delta{now}"]
+            )
+    for n, v in base_preds.items():
+        arrays[f"baseline:{n}"] = v
+    np.savez_compressed(os.path.join(out_dir, "predictions.npz"), **arrays)

@@ -1,0 +1,282 @@
+"""Training (issue 7): the three optimizers against closed-form targets, determinism, the thesis
+noise, bad configurations, and a short run on a small EMT sweep made here (rotorgen sweep on
+mis-reduced) that must beat the classical model of eq. 1.1-1.2 and export to a file the Rust
+estimator evaluates like PyTorch."""
+
+from __future__ import annotations
+
+import os
+import pathlib
+import shutil
+import subprocess
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+torch = pytest.importorskip("torch")
+pytest.importorskip("safetensors")
+
+from rotorest import experiments  # noqa: E402
+from rotorest.mlp import COLUMNS, RotorMLP, input_names  # noqa: E402
+from rotorest.train import fit, predict  # noqa: E402
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+ONE_INPUT = input_names((0,))[:1]
+
+
+def table(x: np.ndarray, y: np.ndarray, outputs=("omega_pu",)) -> SimpleNamespace:
+    return SimpleNamespace(
+        x=x.reshape(-1, 1), y=y.reshape(-1, 1), input_names=ONE_INPUT, output_names=list(outputs)
+    )
+
+
+def net(hidden=(10,)) -> RotorMLP:
+    return RotorMLP(ONE_INPUT, ["omega_pu"], hidden=hidden, dtype=torch.float64)
+
+
+def scaled_mse(n: RotorMLP, rows: SimpleNamespace) -> float:
+    with torch.no_grad():
+        y = n.scale_outputs(torch.as_tensor(rows.y))
+        est = n.scale_outputs(torch.as_tensor(predict(n, rows.x)))
+        return float(torch.mean((est - y) ** 2))
+
+
+def test_levenberg_marquardt_recovers_an_exactly_representable_net():
+    # Closed form: y = 0.7·tanh(1.5x - 0.2) + 0.1 is itself a 1-2-1 tanh net (after the affine
+    # [-1, 1] scalings), so the global minimum is zero error. Gauss-Newton converges
+    # quadratically to a zero-residual minimum: 1e-12 (scaled MSE) is far below what first-order
+    # methods reach in 200 steps, yet far above float64 round-off (1e-30).
+    x = np.linspace(-2.0, 2.0, 200)
+    rows = table(x, 0.7 * np.tanh(1.5 * x - 0.2) + 0.1)
+    n = net(hidden=(2,))
+    result = fit(n, rows, rows, optimizer="lm", max_epochs=200, patience=20, seed=0, device="cpu")
+    assert result.best_val_mse < 1e-12, result
+
+
+def test_lbfgs_fits_a_sine_period():
+    # Closed form y = sin(πx) on [-1, 1]: a 10-unit tanh layer approximates it to ~1e-7; 1e-5
+    # leaves room for where the line search stops.
+    x = np.linspace(-1.0, 1.0, 256)
+    rows = table(x, np.sin(np.pi * x))
+    n = net()
+    result = fit(n, rows, rows, optimizer="lbfgs", max_epochs=15, patience=5, seed=0, device="cpu")
+    assert scaled_mse(n, rows) == pytest.approx(result.best_val_mse)
+    assert result.best_val_mse < 1e-5, result
+
+
+def test_adam_fits_a_sine_period():
+    # Same target; minibatch Adam (lr 3e-2, batches of 32) is noisier: 1e-3 scaled MSE (a max
+    # error of a few percent of the range) after 150 passes (it reaches ~5e-4).
+    x = np.linspace(-1.0, 1.0, 256)
+    rows = table(x, np.sin(np.pi * x))
+    n = net()
+    result = fit(
+        n,
+        rows,
+        rows,
+        optimizer="adam",
+        max_epochs=150,
+        patience=150,
+        seed=0,
+        device="cpu",
+        batch_size=32,
+        lr=3e-2,
+        lr_patience=150,
+    )
+    assert result.best_val_mse < 1e-3, result
+
+
+def test_same_seed_gives_the_same_weights_bit_for_bit():
+    x = np.linspace(-1.0, 1.0, 128)
+    rows = table(x, np.cos(2.0 * x))
+    weights = []
+    for seed in (3, 3, 4):
+        n = net()
+        fit(n, rows, rows, optimizer="adam", max_epochs=5, seed=seed, device="cpu", threads=1)
+        weights.append(torch.cat([p.detach().reshape(-1) for p in n.parameters()]))
+    assert torch.equal(weights[0], weights[1])
+    assert not torch.equal(weights[0], weights[2])
+
+
+def test_bad_configurations_raise_clear_errors():
+    with pytest.raises(ValueError, match=r"unknown experiment 'sincos-60-99'.*sincos-60-10-10"):
+        experiments.get("sincos-60-99")
+    x = np.linspace(-1.0, 1.0, 16)
+    rows = table(x, x)
+    with pytest.raises(ValueError, match="optimizer 'sgd'"):
+        fit(net(), rows, rows, optimizer="sgd")
+    wrong = SimpleNamespace(**{**vars(rows), "input_names": ["i_tl1_a_mag_pu@t"]})
+    with pytest.raises(ValueError, match=r"inputs do not match.*missing"):
+        fit(net(), wrong, rows)
+    with pytest.raises(ValueError, match="outputs"):
+        fit(net(), SimpleNamespace(**{**vars(rows), "output_names": ["sin_delta"]}), rows)
+    with pytest.raises(ValueError, match="v_bus9_a_mag_pu@t"):
+        experiments.make_net(["v_bus9_a_mag_pu@t"], ["omega_pu"], (4,))
+
+
+def test_thesis_noise_is_uniform_on_magnitudes_and_shared_across_lags():
+    # Thesis §4: "additive noise uniformly distributed in the range [-0.02, 0.02] ... added to
+    # voltage and current magnitude, only". A report seen at lag 0 by row t and at lag 2 by
+    # row t+2 is one measurement, so it must carry one noise value.
+    names = input_names((0, 2))
+    n_rows = 40
+    x = np.zeros((n_rows, len(names)))
+    time_s = np.arange(2, 2 + n_rows) / 60.0
+    noisy = experiments.add_magnitude_noise(
+        x, names, np.zeros(n_rows, dtype=int), time_s, 0.02, seed=7
+    )
+    mag = [j for j, n in enumerate(names) if "_mag_pu" in n]
+    ang = [j for j, n in enumerate(names) if "_ang_rad" in n]
+    assert np.all(noisy[:, ang] == 0.0)
+    assert np.all(np.abs(noisy[:, mag]) <= 0.02) and np.std(noisy[:, mag]) > 0.01
+    np.testing.assert_array_equal(noisy[:-2, :30], noisy[2:, 30:])
+    again = experiments.add_magnitude_noise(
+        x, names, np.zeros(n_rows, dtype=int), time_s, 0.02, seed=7
+    )
+    np.testing.assert_array_equal(noisy, again)
+
+
+# --- a small EMT sweep --------------------------------------------------------------------------
+
+SMALL_GRID = """
+case = "mis-reduced"
+levels = ["100"]
+topologies = ["base"]
+places = ["1"]
+fault_types = ["3ph", "1ph"]
+clearing_schemes = ["self"]
+t_end_s = 1.5
+fault_time_s = 0.1
+seed = 0
+
+[clearing_times]
+mode = "explicit"
+times_s = [0.05, 0.10, 0.15, 0.20, 0.25, 0.28, 0.33, 0.40]
+
+[cct_search]
+enabled = false
+
+[output]
+report_messages = false
+"""
+
+
+@pytest.fixture(scope="module")
+def small_sweep(tmp_path_factory):
+    from rotorest import _rotorest
+
+    if not hasattr(_rotorest, "load_dataset"):
+        pytest.skip("rotorest._rotorest has no load_dataset: rebuild the wheel (maturin develop)")
+    cargo = shutil.which("cargo")
+    if cargo is None:
+        pytest.skip("cargo is not on PATH: cannot build rotorgen to make the sweep")
+    out = tmp_path_factory.mktemp("train-sweep")
+    grid = out / "small.toml"
+    grid.write_text(SMALL_GRID)
+    mcap = out / "small.mcap"
+    subprocess.run(
+        [
+            cargo,
+            "run",
+            "--quiet",
+            "--profile",
+            "test",
+            "-p",
+            "rotorgen",
+            "--",
+            "sweep",
+            "--grid",
+            str(grid),
+            "--out",
+            str(mcap),
+        ],
+        cwd=ROOT,
+        check=True,
+        env=os.environ.copy(),
+        capture_output=True,
+    )
+    from rotorest.dataset import Dataset
+
+    return mcap, Dataset(mcap)
+
+
+@pytest.fixture(scope="module")
+def trained(small_sweep, tmp_path_factory):
+    _, ds = small_sweep
+    out = tmp_path_factory.mktemp("train-run")
+    options = experiments.RunOptions(seed=0, threads=1, max_epochs=40)
+    results = {
+        name: experiments.run(ds, experiments.get(name), out / name, options)
+        for name in ("sincos-60-10-10", "omega-60-10-10")
+    }
+    return out, results
+
+
+def test_short_training_beats_the_classical_baseline(trained):
+    # Reference: eq. 1.1-1.2 of the thesis (classical model, X' plus the step-up transformer)
+    # on the same test rows. The thesis reports it far worse than the nets (Table 4.6); on our
+    # sweep the gap is large (tens of degrees against a few), so 40 epochs must already win.
+    _, results = trained
+    angle = results["sincos-60-10-10"]
+    assert (
+        angle["quantities"]["delta_deg"]["test"]["rmse"]
+        < (angle["baseline"]["test"]["delta_deg"]["rmse"])
+    )
+    speed = results["omega-60-10-10"]
+    assert (
+        speed["quantities"]["omega_pu"]["test"]["std"]
+        < (speed["baseline"]["test"]["omega_pu"]["std"])
+    )
+
+
+def test_export_reloads_in_rust_with_pytorch_outputs(trained, small_sweep):
+    # Reference: PyTorch's own forward pass; mlp-infer must reproduce it to the issue's 1e-5
+    # (float32 file, float32 Rust arithmetic against float64 PyTorch).
+    from rotorest._rotorest import Estimator
+    from rotorest.export import load
+
+    out, _ = trained
+    _, ds = small_sweep
+    path = out / "sincos-60-10-10" / "model.safetensors"
+    nets = load(path)
+    scenario = int(ds.split(seed=0).test[0])
+    pmu = ds.table("pmu")
+    reports = pmu.scenario(scenario)[:, [pmu.columns.index(c) for c in COLUMNS]]
+    rust = Estimator(str(path)).run(np.ascontiguousarray(reports))
+    rows = ds.rows(lags=(0, 2), targets=["sin_delta"], scenarios=[scenario])
+    for name in ("sin_delta", "cos_delta"):
+        torch_out = predict(nets[name].to(torch.float64), rows.x)[:, 0]
+        np.testing.assert_allclose(rust[name][2:], torch_out, atol=1e-5, rtol=0)
+
+
+def test_cli_writes_the_run_and_the_report_renders_it(small_sweep, tmp_path):
+    from rotorest import report, train
+
+    mcap, _ = small_sweep
+    argv = [
+        "--dataset",
+        str(mcap),
+        "--experiment",
+        "omega-60-5-5",
+        "--out",
+        str(tmp_path),
+        "--max-epochs",
+        "3",
+        "--threads",
+        "1",
+        "--quiet",
+    ]
+    assert train.main(argv) == 0
+    run = tmp_path / "omega-60-5-5"
+    assert {p.name for p in run.iterdir()} == {
+        "model.safetensors",
+        "metrics.json",
+        "predictions.npz",
+    }
+    assert train.main([*argv[:3], "no-such-experiment", *argv[4:]]) == 2
+    assert train.main(["--dataset", str(tmp_path / "missing.mcap"), *argv[2:]]) == 2
+    pytest.importorskip("matplotlib")
+    text = pathlib.Path(report.write_report(tmp_path)).read_text()
+    assert "Table 5.20" in text and "classical eq. 1.1-1.2" in text
+    assert (tmp_path / "omega-60-5-5-trajectories.png").stat().st_size > 0
