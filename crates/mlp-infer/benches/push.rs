@@ -3,14 +3,17 @@
 //!
 //! `cargo bench -p mlp-infer --bench push`. Criterion gives the median; the p99 comes from
 //! timing 200 000 single calls after criterion's run (printed as `p99 ...`), with the cost of
-//! reading the clock measured and subtracted in the same run. The baseline in the same run is a
-//! bare 60-input dot product loop with 30 reports copied, so ratios stay meaningful on a noisy
-//! shared machine.
+//! reading the clock measured and subtracted in the same run. Two baselines run in the same
+//! process, so ratios stay meaningful on a noisy shared machine: a bare 60-input dot product
+//! (`baseline_copy_and_dot60`), and `naive_three_60_10_10_f32`, the same three nets evaluated the
+//! straightforward way (scalar loops over `Vec` rows, std's `tanh`, one input vector per net), as
+//! a reader of docs/model-format.md would first write it.
 
 use std::hint::black_box;
 use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use mlp_infer::header::SafeTensors;
 use mlp_infer::testing::{NetSpec, THESIS_LAGS, thesis_specs, write_model};
 use mlp_infer::{BoundedNets, COLUMN_COUNT, Estimator, Mlp2, Report};
 
@@ -50,6 +53,90 @@ fn reports() -> Vec<Report<f32>> {
         .collect()
 }
 
+/// One net of the naive baseline: layers as `Vec` rows, scaling as in docs/model-format.md.
+struct NaiveNet {
+    layers: Vec<(Vec<Vec<f32>>, Vec<f32>)>,
+    in_min: Vec<f32>,
+    in_gain: Vec<f32>,
+    out_min: f32,
+    out_half: f32,
+}
+
+impl NaiveNet {
+    fn load(file: &SafeTensors<'_>, net: &str) -> Self {
+        let vec = |name: &str| -> Vec<f32> {
+            let t = file
+                .tensor(&format!("{net}.{name}"))
+                .expect("tensor present");
+            let n = t.shape.dims().iter().product::<u64>() as usize;
+            (0..n).map(|i| t.get_f32(i).expect("in range")).collect()
+        };
+        let mut layers = Vec::new();
+        for k in 0.. {
+            let Ok(w) = file.tensor(&format!("{net}.layers.{k}.weight")) else {
+                break;
+            };
+            let cols = w.shape.dims()[1] as usize;
+            let flat = vec(&format!("layers.{k}.weight"));
+            layers.push((
+                flat.chunks(cols).map(<[f32]>::to_vec).collect(),
+                vec(&format!("layers.{k}.bias")),
+            ));
+        }
+        let (lo, hi) = (vec("input_min"), vec("input_max"));
+        let (olo, ohi) = (vec("output_min")[0], vec("output_max")[0]);
+        NaiveNet {
+            in_gain: lo.iter().zip(&hi).map(|(l, h)| 2.0 / (h - l)).collect(),
+            in_min: lo,
+            layers,
+            out_min: olo,
+            out_half: (ohi - olo) / 2.0,
+        }
+    }
+
+    fn eval(&self, now: &Report<f32>, back: &Report<f32>) -> f32 {
+        let mut h = [0.0f32; 64];
+        let mut next = [0.0f32; 64];
+        for (i, (&lo, &g)) in self.in_min.iter().zip(&self.in_gain).enumerate() {
+            let raw = if i < COLUMN_COUNT {
+                now[i]
+            } else {
+                back[i - COLUMN_COUNT]
+            };
+            h[i] = (raw - lo) * g - 1.0;
+        }
+        let last = self.layers.len() - 1;
+        for (k, (w, b)) in self.layers.iter().enumerate() {
+            for (j, row) in w.iter().enumerate() {
+                let mut s = b[j];
+                for (i, &wi) in row.iter().enumerate() {
+                    s += wi * h[i];
+                }
+                next[j] = if k == last { s } else { s.tanh() };
+            }
+            std::mem::swap(&mut h, &mut next);
+        }
+        (h[0] + 1.0) * self.out_half + self.out_min
+    }
+}
+
+/// The naive three-net estimator: last three reports, δ by atan2 (no unwrap, no checks).
+struct Naive {
+    nets: [NaiveNet; 3],
+    ring: [Report<f32>; 3],
+    at: usize,
+}
+
+impl Naive {
+    fn push(&mut self, r: &Report<f32>) -> (f32, f32) {
+        self.at = (self.at + 1) % 3;
+        self.ring[self.at] = *r;
+        let back = &self.ring[(self.at + 1) % 3];
+        let [s, c, w] = [0, 1, 2].map(|n| self.nets[n].eval(r, back));
+        (s.atan2(c), w)
+    }
+}
+
 /// p50 and p99 of single `push` calls, clock overhead subtracted.
 fn percentiles(mut f: impl FnMut(usize)) -> (f64, f64) {
     const N: usize = 200_000;
@@ -85,6 +172,22 @@ fn bench(c: &mut Criterion) {
     let mut three64 = Three64::from_safetensors(&three_bytes).expect("valid");
     let mut bounded = Bounded::from_safetensors(&three_bytes).expect("valid");
     let rs64: Vec<[f64; COLUMN_COUNT]> = rs.iter().map(|r| r.map(f64::from)).collect();
+    let file = SafeTensors::parse(&three_bytes).expect("valid");
+    let mut naive = Naive {
+        nets: ["sin_delta", "cos_delta", "omega"].map(|n| NaiveNet::load(&file, n)),
+        ring: [[0.0; COLUMN_COUNT]; 3],
+        at: 0,
+    };
+
+    // The naive baseline must compute the same thing, or the ratio means nothing.
+    let mut check = Three::from_safetensors(&three_bytes).expect("valid");
+    for r in &rs[..8] {
+        let (_, w) = naive.push(r);
+        if let Ok(Some(e)) = check.push(r) {
+            let fast = e.omega_pu.expect("the model has omega");
+            assert!((fast - w).abs() < 1e-5, "naive ω {w} vs push ω {fast}");
+        }
+    }
 
     let mut g = c.benchmark_group("push");
     let mut i = 0usize;
@@ -98,6 +201,12 @@ fn bench(c: &mut Criterion) {
                 s += w * r[k % COLUMN_COUNT];
             }
             black_box(s)
+        })
+    });
+    g.bench_function("naive_three_60_10_10_f32", |b| {
+        b.iter(|| {
+            i = (i + 1) & 1023;
+            black_box(naive.push(black_box(&rs[i])))
         })
     });
     g.bench_function("three_60_10_10_f32", |b| {
@@ -127,6 +236,12 @@ fn bench(c: &mut Criterion) {
     g.finish();
 
     for (name, (p50, p99)) in [
+        (
+            "naive_three_60_10_10_f32",
+            percentiles(|i| {
+                black_box(naive.push(black_box(&rs[i & 1023])));
+            }),
+        ),
         (
             "three_60_10_10_f32",
             percentiles(|i| {
