@@ -27,9 +27,10 @@ TARGET_OMEGA_STD_PU = 5e-4
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("dataset", help="the default sweep's MCAP (rotorgen sweep)")
-    parser.add_argument("--threads", type=int, default=2)
+    parser.add_argument("--threads", type=int, default=1, help="torch threads per net")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--optimizer", default=None, help="override the experiments' optimizer")
+    parser.add_argument("--max-epochs", type=int, default=None, help="cap the training epochs")
     args = parser.parse_args()
 
     t0 = time.perf_counter()
@@ -42,7 +43,11 @@ def main() -> None:
     print(f"loading {load_s:.2f} s + 90-input table {table_s:.2f} s = {load_s + table_s:.2f} s")
 
     options = experiments.RunOptions(
-        seed=args.seed, threads=args.threads, device="cpu", optimizer=args.optimizer
+        seed=args.seed,
+        threads=args.threads,
+        device="cpu",
+        optimizer=args.optimizer,
+        max_epochs=args.max_epochs,
     )
     runs = {}
     for name in ("sincos-60-10-10", "omega-60-10-10"):

@@ -65,8 +65,8 @@ class Experiment:
     lags: tuple[int, ...] = (0, 2)
     fault_types: tuple[str, ...] | None = None
     noise_magnitude_pu: float = 0.0
-    optimizer: str = "lbfgs"
-    max_epochs: int = 300
+    optimizer: str = "adam"
+    max_epochs: int = 100
     patience: int = 10
     thesis_tables: tuple[str, ...] = ()
     thesis: dict[str, float] = field(default_factory=dict)

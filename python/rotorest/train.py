@@ -140,7 +140,7 @@ def fit(
     device: str | torch.device | None = None,
     *,
     threads: int | None = 1,
-    batch_size: int = 512,
+    batch_size: int = 256,
     lr: float = 3e-3,
     lr_patience: int = 5,
     lbfgs_iterations: int = 20,

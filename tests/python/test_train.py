@@ -168,34 +168,19 @@ def small_sweep(tmp_path_factory):
 
     if not hasattr(_rotorest, "load_dataset"):
         pytest.skip("rotorest._rotorest has no load_dataset: rebuild the wheel (maturin develop)")
-    cargo = shutil.which("cargo")
-    if cargo is None:
-        pytest.skip("cargo is not on PATH: cannot build rotorgen to make the sweep")
     out = tmp_path_factory.mktemp("train-sweep")
     grid = out / "small.toml"
     grid.write_text(SMALL_GRID)
     mcap = out / "small.mcap"
-    subprocess.run(
-        [
-            cargo,
-            "run",
-            "--quiet",
-            "--profile",
-            "test",
-            "-p",
-            "rotorgen",
-            "--",
-            "sweep",
-            "--grid",
-            str(grid),
-            "--out",
-            str(mcap),
-        ],
-        cwd=ROOT,
-        check=True,
-        env=os.environ.copy(),
-        capture_output=True,
-    )
+    sweep = ["sweep", "--grid", str(grid), "--out", str(mcap)]
+    # ROTORGEN names a built binary (saves the build); otherwise cargo builds this tree's.
+    if os.environ.get("ROTORGEN"):
+        command = [os.environ["ROTORGEN"], *sweep]
+    elif shutil.which("cargo"):
+        command = ["cargo", "run", "--quiet", "--profile", "test", "-p", "rotorgen", "--", *sweep]
+    else:
+        pytest.skip("cargo is not on PATH and ROTORGEN is not set: cannot make the sweep")
+    subprocess.run(command, cwd=ROOT, check=True, env=os.environ.copy(), capture_output=True)
     from rotorest.dataset import Dataset
 
     return mcap, Dataset(mcap)
