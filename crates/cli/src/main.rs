@@ -14,9 +14,25 @@ fn main() -> ExitCode {
     match commands::run(args) {
         Ok(code) => code,
         Err(err) => {
-            // `{:#}` prints the whole context chain on one line: "reading 'x.toml': ...".
-            eprintln!("rotorgen: error: {err:#}");
+            eprintln!("rotorgen: error: {}", one_line(&err));
             ExitCode::FAILURE
         }
     }
+}
+
+/// The whole context chain on one line ("reading 'x.toml': ..."), skipping a cause that the
+/// message before it already quotes (library errors often end with their source's text).
+fn one_line(err: &anyhow::Error) -> String {
+    let mut text = String::new();
+    for cause in err.chain() {
+        let cause = cause.to_string();
+        if text.ends_with(&cause) {
+            continue;
+        }
+        if !text.is_empty() {
+            text.push_str(": ");
+        }
+        text.push_str(&cause);
+    }
+    text
 }

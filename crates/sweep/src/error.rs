@@ -57,7 +57,7 @@ pub enum SweepError {
         source: RecordError,
     },
     /// The MCAP container could not be written or read.
-    #[error("MCAP file '{}': {source}", path.display())]
+    #[error("MCAP file '{}': {}", path.display(), with_causes(source))]
     Mcap {
         /// The file.
         path: PathBuf,
@@ -93,4 +93,20 @@ impl SweepError {
             message: message.into(),
         }
     }
+}
+
+/// `error: cause: cause…`: the mcap crate's I/O errors say only "I/O error from writing"; the
+/// cause (e.g. "No space left on device") is what a user needs.
+fn with_causes(error: &dyn std::error::Error) -> String {
+    let mut text = error.to_string();
+    let mut source = error.source();
+    while let Some(cause) = source {
+        let cause_text = cause.to_string();
+        if !text.ends_with(&cause_text) {
+            text.push_str(": ");
+            text.push_str(&cause_text);
+        }
+        source = cause.source();
+    }
+    text
 }

@@ -500,3 +500,35 @@ fn sigkill_mid_sweep_then_resume_is_identical() {
         "file after SIGKILL and resume differs"
     );
 }
+
+#[cfg(target_os = "linux")]
+#[test]
+fn full_disk_at_the_final_write_keeps_the_journal_and_resumes() {
+    // /dev/full fails every write with ENOSPC, as a full disk does: the dataset's temporary
+    // file is pointed at it. The error must name the file and the operation, no dataset file
+    // may appear, and the journal (every completed scenario) must finish the sweep once there
+    // is room again.
+    let dir = tempfile::tempdir().unwrap();
+    let (_, whole) = reference(dir.path());
+    let out = dir.path().join("full.mcap");
+    let tmp = dir.path().join("full.mcap.tmp");
+    std::os::unix::fs::symlink("/dev/full", &tmp).unwrap();
+    let e = sweep::run(&small_grid(), &SyntheticRunner::new(), &out, &jobs(2)).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("full.mcap.tmp") && msg.contains("No space left on device"),
+        "{msg}"
+    );
+    assert!(!out.exists(), "no dataset file after a failed write");
+    assert!(dir.path().join("full.mcap.journal").exists(), "journal kept");
+
+    let _ = std::fs::remove_file(&tmp);
+    let resume = SweepOptions {
+        jobs: Some(2),
+        resume: true,
+        ..Default::default()
+    };
+    let s = run(&small_grid(), &SyntheticRunner::new(), &out, &resume);
+    assert_eq!(s.resumed, 240);
+    assert!(std::fs::read(&out).unwrap() == whole, "resumed file differs");
+}
