@@ -27,6 +27,7 @@ __all__ = [
     "COLUMNS",
     "MLP_FORMAT",
     "MLP_FORMAT_VERSION",
+    "Dataset",
     "Estimate",
     "Estimator",
     "RotorMLP",
@@ -38,6 +39,7 @@ __all__ = [
 
 # Names served lazily because their modules import torch.
 _LAZY = {
+    "Dataset": "rotorest.dataset",
     "RotorMLP": "rotorest.mlp",
     "input_names": "rotorest.mlp",
     "export": "rotorest.export",
