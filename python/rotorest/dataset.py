@@ -47,6 +47,7 @@ _TARGET = re.compile(r"^(?P<base>[a-z_]+?)(?:@t(?:\+(?P<lead>[1-9][0-9]*))?)?$")
 _DEFAULT_REPORT_RATE_HZ = 60.0
 _DEFAULT_STEP_S = 50e-6
 _KEY_STRIDE = 1 << 32
+_DEFAULT_INPUTS = tuple(_rotorest.COLUMNS)
 
 
 class DatasetError(ValueError):
@@ -213,7 +214,7 @@ class Dataset:
 
     def __init__(self, path: str | os.PathLike[str]) -> None:
         path = os.fspath(path)
-        if not os.path.isfile(path):
+        if not os.path.exists(path):
             raise FileNotFoundError(errno.ENOENT, "dataset file not found", path)
         self._setup(_rotorest.load_dataset(path), path)
 
@@ -275,6 +276,17 @@ class Dataset:
         """Names of the tables in the file."""
         return list(self._tables)
 
+    @property
+    def phasor_columns(self) -> list[str]:
+        """The PMU table's phasor columns (``*_mag_pu``, ``*_ang_rad``) in file order: Table
+        5.12's 30 for ``mis-reduced`` (= :data:`rotorest.COLUMNS`), other signals for other
+        cases (``kundur-omib`` measures ``v_ht``, ``i_l1``, ``i_l2``)."""
+        return [
+            c
+            for c in self.table(PMU_TABLE).columns
+            if c.endswith("_mag_pu") or c.endswith("_ang_rad")
+        ]
+
     def table(self, name: str) -> Table:
         """One table of all scenarios; ``KeyError`` naming the tables there are."""
         try:
@@ -288,7 +300,7 @@ class Dataset:
 
     def rows(
         self,
-        inputs: Sequence[str] | None = None,
+        inputs: Sequence[str] = _DEFAULT_INPUTS,
         lags: Sequence[int] = (0, 2),
         targets: Sequence[str] = ("sin_delta", "cos_delta", "omega_pu"),
         *,
@@ -318,7 +330,7 @@ class Dataset:
         """
         pmu = self.table(PMU_TABLE)
         truth_table = self.table(TRUTH_TABLE)
-        inputs = list(_rotorest.COLUMNS if inputs is None else inputs)
+        inputs = [inputs] if isinstance(inputs, str) else list(inputs)
         input_cols = self._input_columns(pmu, inputs)
         lag_list = _lags(lags)
         parsed = _targets(targets, horizon)
