@@ -21,6 +21,9 @@ from rotorest._rotorest import (
     Estimate,
     Estimator,
     __version__,
+    case_toml,
+    cases,
+    sweep,
 )
 
 __all__ = [
@@ -32,9 +35,12 @@ __all__ = [
     "Estimator",
     "RotorMLP",
     "__version__",
+    "case_toml",
+    "cases",
     "export",
     "input_names",
     "load",
+    "sweep",
 ]
 
 # Names served lazily because their modules import torch.

@@ -1,7 +1,8 @@
 """Type stubs of the compiled module (kept in step with crates/py/src)."""
 
+from collections.abc import Callable
 from os import PathLike
-from typing import Literal
+from typing import Any, Literal, TypedDict
 
 import numpy as np
 import numpy.typing as npt
@@ -11,6 +12,73 @@ COLUMNS: list[str]
 """The 30 PMU quantities of one report (Table 5.12), in canonical order."""
 MLP_FORMAT: str
 MLP_FORMAT_VERSION: int
+
+_Path = str | PathLike[str]
+
+class DatasetError(ValueError):
+    """A file that is not a readable rotorest dataset; the message is the Rust reader's."""
+
+class DatasetInfo(TypedDict):
+    software: str
+    grid: str
+    """The sweep grid, JSON."""
+    shard: str
+    conditions: str
+    """The conditions with their CCT searches, JSON."""
+
+class DatasetTable(TypedDict):
+    columns: list[str]
+    values: npt.NDArray[np.float64]
+    """(total_rows, len(columns)), C-contiguous; scenario i is values[offsets[i]:offsets[i+1]]."""
+    offsets: npt.NDArray[np.int64]
+    """(n_scenarios + 1,)."""
+
+class LoadedDataset(TypedDict):
+    schema_version: int
+    info: DatasetInfo
+    params: list[dict[str, Any]]
+    """One dict per scenario in plan order (docs/dataset.md section 3.4), JSON null as None."""
+    tables: dict[str, DatasetTable]
+
+def load_dataset(path: _Path) -> LoadedDataset:
+    """The compact view of a sweep MCAP file as numpy arrays, read without the GIL.
+
+    Raises FileNotFoundError (or another OSError) if the file cannot be read, DatasetError if it
+    is not a readable rotorest dataset (corrupt MCAP, no sweep metadata, unknown schema version,
+    scenarios whose tables have different columns).
+    """
+
+class SweepSummary(TypedDict):
+    output: str
+    conditions: int
+    scenarios: int
+    failed: int
+    cct_not_found: int
+    resumed: int
+    torn_bytes_dropped: int
+
+def sweep(
+    grid: _Path | dict[str, Any] | None = None,
+    out: _Path = "dataset.mcap",
+    *,
+    jobs: int | None = None,
+    resume: bool = False,
+    shard: str | None = None,
+    progress: Callable[[str, int, int, int], object] | None = None,
+) -> SweepSummary:
+    """Runs a sweep (rotorgen sweep) into an MCAP dataset without the GIL.
+
+    grid: None (the thesis grid), a sweep TOML path or a dict of its keys (docs/dataset.md).
+    progress(phase, done, total, failed) is called after each CCT search ("cct") and scenario
+    ("scenarios"); an exception it raises cancels the sweep and is re-raised. Ctrl-C cancels
+    (completed work stays in the journal; resume=True finishes) and raises KeyboardInterrupt.
+    """
+
+def cases() -> dict[str, str]:
+    """The built-in case names with their one-line descriptions (rotorgen case list)."""
+
+def case_toml(name: str) -> str:
+    """The TOML of a built-in case (rotorgen case show NAME); ValueError for an unknown name."""
 
 class Estimate:
     """One estimate of the plant's rotor state (fields absent from the model are None)."""

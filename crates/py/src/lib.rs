@@ -1,13 +1,26 @@
 //! The compiled half of the `rotorest` Python package. It only converts between Python and the
 //! library crates; the Python layer in `python/rotorest` is what users read.
+//!
+//! One module per topic: [`dataset`] (`load_dataset`), [`sweep`], [`case`] (`cases`,
+//! `case_toml`), [`mlp`] (the streaming estimator); [`errors`] and [`json`] are the shared
+//! conversions.
 
 use pyo3::prelude::*;
 
+mod case;
+mod dataset;
+mod errors;
+mod json;
 mod mlp;
+mod sweep;
 
 #[pymodule]
 fn _rotorest(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    errors::register(m)?;
+    case::register(m)?;
+    dataset::register(m)?;
+    sweep::register(m)?;
     mlp::register(m)?;
     Ok(())
 }

@@ -1,0 +1,69 @@
+//! The built-in cases (`rotorest.cases`, `rotorest.case_toml`) and the rule every call taking a
+//! `case` argument follows, the CLI's `--case`: a built-in name, or else a path to a case TOML.
+
+use std::path::{Path, PathBuf};
+
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+use crate::errors::os_error;
+
+fn case_error(e: &cases::CaseError) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
+/// A case argument: a built-in name or a path (str or ``os.PathLike``).
+pub fn load(case: &Bound<'_, PyAny>) -> PyResult<cases::Case> {
+    let name: PathBuf = case
+        .extract()
+        .map_err(|_| PyValueError::new_err("case must be a built-in case name or a path"))?;
+    let text = name.to_string_lossy();
+    if cases::builtin::source(&text).is_some() {
+        return cases::builtin::case(&text).map_err(|e| case_error(&e));
+    }
+    load_path(&name)
+}
+
+fn load_path(path: &Path) -> PyResult<cases::Case> {
+    if !path.exists() {
+        let valid: Vec<_> = cases::builtin::names().collect();
+        return Err(PyValueError::new_err(format!(
+            "unknown case '{}': not a built-in case (valid: {}) and no such file",
+            path.display(),
+            valid.join(", ")
+        )));
+    }
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| os_error(e.kind(), format!("reading '{}': {e}", path.display())))?;
+    cases::Case::parse(&text, &path.display().to_string()).map_err(|e| case_error(&e))
+}
+
+/// The built-in cases as ``{name: one-line description}``, in the order ``rotorgen case list``
+/// prints them.
+#[pyfunction(name = "cases")]
+fn builtin_cases(py: Python<'_>) -> PyResult<Bound<'_, pyo3::types::PyDict>> {
+    let out = pyo3::types::PyDict::new(py);
+    for name in cases::builtin::names() {
+        let case = cases::builtin::case(name).map_err(|e| case_error(&e))?;
+        // The first line of the description is the summary, as in `rotorgen case list`.
+        let about = case.case.description.as_deref().unwrap_or("");
+        out.set_item(name, about.lines().next().unwrap_or(""))?;
+    }
+    Ok(out)
+}
+
+/// The TOML source of a built-in case, exactly what ``rotorgen case show NAME`` prints; edit it
+/// and pass the file's path as ``case`` to any call. Raises ``ValueError`` listing the valid
+/// names for an unknown one.
+#[pyfunction]
+fn case_toml(name: &str) -> PyResult<&'static str> {
+    cases::builtin::case(name).map_err(|e| case_error(&e))?;
+    cases::builtin::source(name)
+        .ok_or_else(|| PyValueError::new_err(format!("built-in case '{name}' has no source")))
+}
+
+pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(builtin_cases, m)?)?;
+    m.add_function(wrap_pyfunction!(case_toml, m)?)?;
+    Ok(())
+}
