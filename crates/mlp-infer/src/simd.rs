@@ -4,7 +4,7 @@
 //! Both forms do the same IEEE operations in the same order, lane by lane, so they give the same
 //! bits (tests below): a model evaluates identically on every machine and in [`FixedNet`] and
 //! [`BoundedNet`]. The SSE2 form exists because LLVM vectorized the portable dot only two lanes
-//! wide; it cut the three-net push by about a quarter and the bounded one by a quarter to a half.
+//! wide; it cut the three-net and the bounded push by about a quarter each (README, Speed).
 //! Its one `unsafe` is entering a `#[target_feature(enable = "sse2")]` function, which the build
 //! configuration guarantees (see `sse`); loads are `_mm_set_ps` from arrays (`movups`), no raw
 //! pointers.
