@@ -5,7 +5,7 @@
 //! bits (tests below): a model evaluates identically on every machine and in [`FixedNet`] and
 //! [`BoundedNet`]. The SSE2 form exists because LLVM vectorized the portable dot only two lanes
 //! wide; it cut the three-net and the bounded push by about a quarter each (README, Speed).
-//! Its one `unsafe` is entering a `#[target_feature(enable = "sse2")]` function, which the build
+//! Its only `unsafe` is entering `#[target_feature(enable = "sse2")]` functions, which the build
 //! configuration guarantees (see `sse`); loads are `_mm_set_ps` from arrays (`movups`), no raw
 //! pointers.
 //!
