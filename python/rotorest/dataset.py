@@ -30,6 +30,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from rotorest import _rotorest
+from rotorest._rotorest import DatasetError
 
 if TYPE_CHECKING:
     import torch.utils.data
@@ -48,10 +49,6 @@ _DEFAULT_REPORT_RATE_HZ = 60.0
 _DEFAULT_STEP_S = 50e-6
 _KEY_STRIDE = 1 << 32
 _DEFAULT_INPUTS = tuple(_rotorest.COLUMNS)
-
-
-class DatasetError(ValueError):
-    """A dataset whose content breaks the contract of docs/dataset.md (message says where)."""
 
 
 @dataclass(frozen=True)
@@ -336,6 +333,7 @@ class Dataset:
         parsed = _targets(targets, horizon)
         delta_col, omega_col = self._truth_columns(truth_table, truth)
         order = self._scenario_selection(scenarios)
+        order = order[self.scenarios.ok[order]]
 
         # Global report keys: rows of one scenario share a stride-sized block, so lags and leads
         # that leave the scenario never match.
@@ -346,7 +344,8 @@ class Dataset:
             earlier = rows - lag
             inside = earlier >= 0
             valid &= inside & (pmu_key[np.where(inside, earlier, 0)] == pmu_key[rows] - lag)
-        leads = sorted({t.lead for t in parsed})
+        # Lead 0 always: every row's own truth sample is checked against its report time.
+        leads = sorted({0} | {t.lead for t in parsed})
         truth_rows: dict[int, np.ndarray] = {}
         for lead in leads:
             found, at = _lookup(truth_key, pmu_key[rows] + lead)
@@ -354,7 +353,7 @@ class Dataset:
             truth_rows[lead] = at
         rows = rows[valid]
         truth_rows = {lead: at[valid] for lead, at in truth_rows.items()}
-        self._check_alignment(pmu, truth_table, rows, truth_rows.get(0))
+        self._check_alignment(pmu, truth_table, rows, truth_rows[0])
 
         # One gather of (row, lag) pairs from the selected columns lands lag-major, in place.
         picked = _select_columns(pmu.values, input_cols).astype(dtype, copy=False)
@@ -367,9 +366,12 @@ class Dataset:
                 y[:, j] = truth_table.values[at, omega_col]
             else:
                 delta = truth_table.values[at, delta_col]
-                y[:, j] = {"sin_delta": np.sin, "cos_delta": np.cos}.get(t.quantity, np.asarray)(
-                    delta
-                )
+                if t.quantity == "sin_delta":
+                    y[:, j] = np.sin(delta)
+                elif t.quantity == "cos_delta":
+                    y[:, j] = np.cos(delta)
+                else:
+                    y[:, j] = delta
 
         from rotorest.mlp import input_names
 
@@ -464,10 +466,8 @@ class Dataset:
         return 0.5 * float(self.grid.get("step_s", _DEFAULT_STEP_S)) + 1e-9
 
     def _check_alignment(
-        self, pmu: Table, truth: Table, rows: np.ndarray, truth_rows: np.ndarray | None
+        self, pmu: Table, truth: Table, rows: np.ndarray, truth_rows: np.ndarray
     ) -> None:
-        if truth_rows is None:
-            return
         gap = np.abs(pmu.column("time_s")[rows] - truth.column("time_s")[truth_rows])
         bad = gap > self._tolerance_s()
         if np.any(bad):
@@ -522,7 +522,8 @@ class Dataset:
         s = self.scenarios
         ok = s.ok
         roles = set(s.role[ok].tolist())
-        by_role = self.grid.get("clearing_times", {}).get("mode") == "table-4.4" or roles - {"any"}
+        mode = self.grid.get("clearing_times", {}).get("mode")
+        by_role = mode == "table-4.4" or bool(roles - {"any"})
         learn, test, val = [], [], []
         for condition in np.unique(s.condition):
             members = np.flatnonzero(ok & (s.condition == condition))

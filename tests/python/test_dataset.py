@@ -25,7 +25,8 @@ import pytest
 from mcap.reader import make_reader
 
 from rotorest import _rotorest
-from rotorest.dataset import Dataset, DatasetError
+from rotorest._rotorest import DatasetError
+from rotorest.dataset import Dataset
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 HAS_LOADER = hasattr(_rotorest, "load_dataset")
@@ -132,19 +133,23 @@ report_messages = false
 @pytest.fixture(scope="module")
 def kundur(tmp_path_factory) -> pathlib.Path:
     """One kundur-omib condition in the Table 4.4 mode: 3 train and 3 test durations, 1 s
-    (shorter runs miss the pole slip and the CCT search finds none)."""
-    cargo = cargo_or_skip()
+    (shorter runs miss the pole slip and the CCT search finds none). Made by `rotorest.sweep`,
+    else by `rotorgen sweep` (``$ROTORGEN`` if set, else built with cargo)."""
     out = tmp_path_factory.mktemp("kundur")
-    (out / "grid.toml").write_text(KUNDUR_TABLE_4_4)
+    grid = out / "grid.toml"
+    grid.write_text(KUNDUR_TABLE_4_4)
     path = out / "kundur.mcap"
-    args = ["--grid", str(out / "grid.toml"), "--out", str(path)]
-    subprocess.run(
-        [cargo, "run", "--quiet", "--profile", "test", "-p", "rotorgen", "--", "sweep", *args],
-        cwd=ROOT,
-        check=True,
-        env=os.environ.copy(),
-        stdout=subprocess.DEVNULL,
-    )
+    if hasattr(_rotorest, "sweep"):
+        summary = _rotorest.sweep(str(grid), str(path), jobs=2)
+        assert summary["scenarios"] == 6 and summary["failed"] == 0
+        return path
+    args = ["sweep", "--grid", str(grid), "--out", str(path)]
+    if os.environ.get("ROTORGEN"):
+        command = [os.environ["ROTORGEN"], *args]
+    else:
+        command = [cargo_or_skip(), "run", "--quiet", "--profile", "test", "-p", "rotorgen"]
+        command += ["--", *args]
+    subprocess.run(command, cwd=ROOT, check=True, env=os.environ.copy(), stdout=subprocess.DEVNULL)
     return path
 
 
@@ -318,11 +323,14 @@ def test_missing_and_corrupt_files_raise_clear_errors(tmp_path, synthetic):
         Dataset(missing)
     corrupt = tmp_path / "corrupt.mcap"
     corrupt.write_bytes(b"not an mcap file at all" * 10)
-    with pytest.raises(ValueError):
+    with pytest.raises(DatasetError, match=r"corrupt\.mcap"):
         Dataset(corrupt)
+    assert issubclass(DatasetError, ValueError)
+    # Cut inside the compact view (it comes first; a cut in the JSON view after it loses nothing
+    # the loader reads).
     cut = tmp_path / "cut.mcap"
-    cut.write_bytes(synthetic.read_bytes()[: synthetic.stat().st_size // 2])
-    with pytest.raises(ValueError):
+    cut.write_bytes(synthetic.read_bytes()[: synthetic.stat().st_size // 10])
+    with pytest.raises(DatasetError, match=r"cut\.mcap.*ended in the middle"):
         Dataset(cut)
 
 
