@@ -71,6 +71,7 @@ class Experiment:
     thesis_tables: tuple[str, ...] = ()
     thesis: dict[str, float] = field(default_factory=dict)
     """Published figures to quote beside ours, keyed like our metrics (``quantity.stat``)."""
+    case: str = "mis-reduced"
 
     def inputs(self) -> list[str]:
         return input_names(self.lags, self.columns)
@@ -205,6 +206,11 @@ EXPERIMENTS: dict[str, Experiment] = {
 """Every named experiment; ``…-noise`` variants add the thesis's measurement noise."""
 
 
+def for_case(case: str | None) -> list[str]:
+    """Names of the experiments made for ``case`` (a dataset's grid ``case``)."""
+    return sorted(n for n, e in EXPERIMENTS.items() if e.case == case)
+
+
 def get(name: str) -> Experiment:
     """The experiment called ``name``; ``ValueError`` listing the known names otherwise."""
     try:
@@ -214,19 +220,33 @@ def get(name: str) -> Experiment:
         raise ValueError(f"unknown experiment '{name}'; known: {known}") from None
 
 
-def make_net(inputs: Sequence[str], outputs: Sequence[str], hidden: Sequence[int]) -> Any:
+def make_net(
+    inputs: Sequence[str],
+    outputs: Sequence[str],
+    hidden: Sequence[int],
+    *,
+    derived_inputs: bool = False,
+) -> Any:
     """A float64 :class:`~rotorest.mlp.RotorMLP`. Outputs the model format has no name for (the
-    direct ``delta_rad`` of Table 5.13) give a research net: trained and evaluated like the others
-    but not exportable (``net.exportable`` is False)."""
+    direct ``delta_rad`` of Table 5.13), or ``derived_inputs`` that are not PMU columns (the
+    Chapter 4 nets), give a research net: trained and evaluated like the others but not
+    exportable (``net.exportable`` is False)."""
     import torch
 
     from rotorest.mlp import RotorMLP
 
     research = [o for o in outputs if o.removesuffix("@t") not in OUTPUTS]
     placeholder = list(outputs) if not research else list(OUTPUTS[: len(outputs)])
-    net = RotorMLP(inputs, placeholder, hidden, dtype=torch.float64)
+    n_in = len(inputs)
+    if derived_inputs:
+        # Valid stand-in names of the right count; the real names are set below.
+        stand_in = input_names(range(-(-n_in // len(COLUMNS))))[:n_in]
+        net = RotorMLP(stand_in, placeholder, hidden, dtype=torch.float64)
+        net.inputs = list(inputs)
+    else:
+        net = RotorMLP(inputs, placeholder, hidden, dtype=torch.float64)
     net.outputs = [o.removesuffix("@t") for o in outputs]
-    net.exportable = not research
+    net.exportable = not research and not derived_inputs
     return net
 
 
@@ -356,7 +376,12 @@ def evaluate(
 
 
 def classical_baseline(
-    ds: Any, learn: np.ndarray, test: np.ndarray, x_pu: float = MIS_REDUCED_X_PU
+    ds: Any,
+    learn: np.ndarray,
+    test: np.ndarray,
+    x_pu: float = MIS_REDUCED_X_PU,
+    voltage: str = "v_bus2000",
+    currents: Sequence[str] = ("i_tl1", "i_tl2", "i_tl3", "i_load"),
 ) -> tuple[dict[str, dict[str, dict[str, float]]], dict[str, np.ndarray]]:
     """Eq. 1.1-1.2 on the test rows (t ≥ 2 like the nets). The plant's current is the sum of the
     currents leaving BUS 2000 (TL1-TL3 and T6); X' includes the step-up transformer. The angle
@@ -366,8 +391,9 @@ def classical_baseline(
     ``delta_deg_raw``."""
 
     def angles(scen: np.ndarray) -> tuple[np.ndarray, np.ndarray, SimpleNamespace]:
+        signals = [voltage, *currents]
         rows = ds.rows(
-            inputs=list(COLUMNS),
+            inputs=[f"{sig}_{p}_{q}" for sig in signals for p in "abc" for q in QUANT],
             lags=(0, 1, 2),
             targets=["delta_rad", "omega_pu"],
             scenarios=scen,
@@ -381,8 +407,8 @@ def classical_baseline(
                 cols = [[name_idx[f"{signal}_{p}_{q}{suffix}"] for p in "abc"] for q in QUANT]
                 return baseline.positive_sequence(x[:, cols[0]], x[:, cols[1]])
 
-            phasors["v"].append(pos("v_bus2000"))
-            phasors["i"].append(sum(pos(s) for s in ("i_tl1", "i_tl2", "i_tl3", "i_load")))
+            phasors["v"].append(pos(voltage))
+            phasors["i"].append(sum(pos(s) for s in currents))
         # (n, 2) series δ(t-1), δ(t): eq. 1.1 unwraps along it, eq. 1.2 differences it.
         pair = baseline.classical_rotor_angle_rad(
             np.stack(phasors["v"], axis=-1), np.stack(phasors["i"], axis=-1), x_pu
@@ -444,6 +470,8 @@ def run(
     log: Any = None,
 ) -> dict[str, Any]:
     """Trains, evaluates and (if ``out_dir``) writes one experiment; returns its metrics."""
+    if isinstance(e, ChainedExperiment):
+        return run_chapter4(ds, e, out_dir, options, log)
     import torch
 
     from rotorest.train import fit, predict
@@ -564,3 +592,190 @@ def _write(
     for n, v in base_preds.items():
         arrays[f"baseline:{n}"] = v
     np.savez_compressed(os.path.join(out_dir, "predictions.npz"), **arrays)
+
+
+# ---------------------------------------------------------------------------------------------
+# Chapter 4: kundur-omib, ANN1 (δ) feeding ANN2 (ω).
+
+KUNDUR_X_PU = 0.30 + 0.15
+"""X'd of the equivalent machine plus the step-up transformer, pu on 2220 MVA (Table 4.1, §4)."""
+
+
+@dataclass(frozen=True)
+class ChainedExperiment:
+    """Chapter 4's two nets: ANN1 estimates δ from |V|, θV, |I|, θI at t, t-1, t-2 (12 inputs, one
+    tanh layer); ANN2 estimates ω from those 12 plus ANN1's δ at t, t-1, t-2. V is the
+    positive-sequence voltage of ``voltage``, I the sum of the positive-sequence ``currents``
+    (the plant's output). Thesis noise comes from the sweep (the Table 4.4 grid adds it)."""
+
+    name: str
+    description: str
+    voltage: str = "v_ht"
+    currents: tuple[str, ...] = ("i_l1", "i_l2")
+    ann1_hidden: tuple[int, ...] = (40,)
+    ann2_hidden: tuple[int, ...] = (35,)
+    optimizer: str = "lm"
+    max_epochs: int = 1000
+    patience: int = 6
+    x_pu: float = KUNDUR_X_PU
+    thesis_tables: tuple[str, ...] = ("4.5", "4.6")
+    thesis: dict[str, float] = field(default_factory=dict)
+    case: str = "kundur-omib"
+
+
+CHAPTER4 = ChainedExperiment(
+    "kundur-ann1-ann2",
+    "Chapter 4 on kundur-omib (Table 4.4 protocol): ANN1 12-40-1 δ, ANN2 15-35-1 ω from the 12 "
+    "inputs and ANN1's δ at t, t-1, t-2; Levenberg-Marquardt as the thesis",
+    thesis={
+        "delta_rad.learn.rmse": 0.0020,
+        "delta_rad.test.rmse": 0.0092,
+        "omega_rad_s.learn.rmse": 0.0004,
+        "omega_rad_s.test.rmse": 0.0024,
+    },
+)
+EXPERIMENTS[CHAPTER4.name] = CHAPTER4  # type: ignore[assignment]
+
+_FEATURES = ("v_mag_pu", "v_ang_rad", "i_mag_pu", "i_ang_rad")
+
+
+def _chapter4_features(
+    ds: Any, e: ChainedExperiment, scenarios: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, SimpleNamespace]:
+    """(n, 5, 4) features at lags 0..4 and the (n, 2) truth δ, ω of each row."""
+    signals = [e.voltage, *e.currents]
+    lags = (0, 1, 2, 3, 4)
+    rows = ds.rows(
+        inputs=[f"{sig}_{p}_{q}" for sig in signals for p in "abc" for q in QUANT],
+        lags=lags,
+        targets=["delta_rad", "omega_pu"],
+        scenarios=scenarios,
+    )
+    idx = {n: k for k, n in enumerate(rows.input_names)}
+    x = np.asarray(rows.x)
+    feats = np.empty((len(x), len(lags), 4))
+    for j, lag in enumerate(lags):
+        suffix = "@t" if lag == 0 else f"@t-{lag}"
+
+        def pos(sig: str, suffix: str = suffix) -> np.ndarray:
+            cols = [[idx[f"{sig}_{p}_{q}{suffix}"] for p in "abc"] for q in QUANT]
+            return baseline.positive_sequence(x[:, cols[0]], x[:, cols[1]])
+
+        v = pos(e.voltage)
+        i = sum(pos(c) for c in e.currents)
+        feats[:, j] = np.stack([np.abs(v), np.angle(v), np.abs(i), np.angle(i)], axis=-1)
+    return feats, np.asarray(rows.y), rows
+
+
+def _ann1_inputs(feats: np.ndarray, shift: int) -> np.ndarray:
+    return feats[:, shift : shift + 3].reshape(len(feats), 12)
+
+
+def run_chapter4(
+    ds: Any,
+    e: ChainedExperiment,
+    out_dir: str | os.PathLike[str] | None,
+    options: RunOptions | None = None,
+    log: Any = None,
+) -> dict[str, Any]:
+    """Trains ANN1 then ANN2 on the Table 4.4 training scenarios (validation part held out),
+    evaluates on learning and test sets like Table 4.5 (RMSE of δ in rad and of ω in rad/s),
+    and the classical model like Table 4.6."""
+    from rotorest.train import fit, predict
+
+    opt = options or RunOptions()
+    say = log or (lambda _msg: None)
+    t0 = time.perf_counter()
+    sp = ds.split(seed=opt.seed)
+    parts = {"train": sp.train, "val": sp.validation, "learn": sp.learn, "test": sp.test}
+    data = {k: _chapter4_features(ds, e, np.asarray(v)) for k, v in parts.items()}
+    names1 = [f"{f}@t" if k == 0 else f"{f}@t-{k}" for k in range(3) for f in _FEATURES]
+    names2 = [*names1, "ann1_delta_rad@t", "ann1_delta_rad@t-1", "ann1_delta_rad@t-2"]
+
+    def table(k: str, x: np.ndarray, col: int, names: list[str], out: str) -> SimpleNamespace:
+        return SimpleNamespace(
+            x=x, y=data[k][1][:, col : col + 1], input_names=names, output_names=[out]
+        )
+
+    fit_args = {
+        "optimizer": opt.optimizer or e.optimizer,
+        "max_epochs": opt.max_epochs or e.max_epochs,
+        "patience": e.patience,
+        "seed": opt.seed,
+        "device": opt.device,
+        "threads": opt.threads,
+    }
+    ann1 = make_net(names1, ["delta_rad"], e.ann1_hidden, derived_inputs=True)
+    x1 = {k: _ann1_inputs(f, 0) for k, (f, _, _) in data.items()}
+    r1 = fit(ann1, table("train", x1["train"], 0, names1, "delta_rad"),
+             table("val", x1["val"], 0, names1, "delta_rad"), **fit_args)  # fmt: skip
+    say(f"{e.name}/ann1: {r1.stop_reason} after {r1.epochs} epochs, {r1.seconds:.1f} s")
+
+    def ann2_inputs(k: str) -> np.ndarray:
+        f = data[k][0]
+        d_hat = np.stack([predict(ann1, _ann1_inputs(f, s))[:, 0] for s in (0, 1, 2)], axis=1)
+        return np.concatenate([x1[k], d_hat], axis=1)
+
+    x2 = {k: ann2_inputs(k) for k in data}
+    ann2 = make_net(names2, ["omega_pu"], e.ann2_hidden, derived_inputs=True)
+    r2 = fit(ann2, table("train", x2["train"], 1, names2, "omega_pu"),
+             table("val", x2["val"], 1, names2, "omega_pu"), **fit_args)  # fmt: skip
+    say(f"{e.name}/ann2: {r2.stop_reason} after {r2.epochs} epochs, {r2.seconds:.1f} s")
+
+    w_base = 2.0 * np.pi * F0_HZ
+    quantities: dict[str, Any] = {}
+    for k in ("learn", "test"):
+        y = data[k][1]
+        d_est = predict(ann1, x1[k])[:, 0]
+        w_est = predict(ann2, x2[k])[:, 0]
+        quantities.setdefault("delta_rad", {})[k] = metrics.error_stats(
+            d_est - y[:, 0], d_est, y[:, 0]
+        ).as_dict()
+        quantities.setdefault("omega_rad_s", {})[k] = metrics.error_stats(
+            (w_est - y[:, 1]) * w_base, w_est * w_base, y[:, 1] * w_base
+        ).as_dict()
+    base, _ = classical_baseline(
+        ds, np.asarray(sp.learn), np.asarray(sp.test), e.x_pu, e.voltage, e.currents
+    )
+    # Table 4.6 is split by stability; ours over all test scenarios, in rad and rad/s.
+    to_rad = {"rmse", "min", "max", "mean", "std", "offset_deg"}
+    base["test"]["delta_rad"] = {
+        k: float(np.radians(v))
+        if k in to_rad
+        else float(np.radians(np.radians(v)))
+        if k == "mse"
+        else v
+        for k, v in base["test"]["delta_deg"].items()
+    }
+    base["test"]["omega_rad_s"] = {
+        k: v * w_base if k in to_rad else v * w_base**2 if k == "mse" else v
+        for k, v in base["test"]["omega_pu"].items()
+    }
+    result = {
+        "experiment": e.name,
+        "description": e.description,
+        "config": asdict(e),
+        "options": asdict(opt),
+        "scenarios": {k: len(v) for k, v in parts.items()},
+        "rows": {k: len(d[1]) for k, d in data.items()},
+        "nets": {
+            "ann1": {"widths": ann1.widths, "fit": r1.as_dict()},
+            "ann2": {"widths": ann2.widths, "fit": r2.as_dict()},
+        },
+        "quantities": quantities,
+        "baseline": base,
+        "thesis": {
+            "tables": list(e.thesis_tables),
+            "figures": e.thesis,
+            "classical_table_4.6": {
+                "delta_rad.rmse": {"stable": 0.1307, "unstable": 0.1607, "critical": 0.1803},
+                "omega_rad_s.rmse": {"stable": 0.6004, "unstable": 0.9576, "critical": 0.6988},
+            },
+        },
+        "seconds": {"total": time.perf_counter() - t0},
+    }
+    if out_dir is not None:
+        os.makedirs(out_dir, exist_ok=True)
+        with open(os.path.join(out_dir, "metrics.json"), "w") as f:
+            json.dump(result, f, indent=1, default=float)
+    return result

@@ -401,7 +401,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         "--experiment",
         action="append",
         required=True,
-        help="experiment name (repeatable) or 'all'; see rotorest.experiments.EXPERIMENTS",
+        help="experiment name (repeatable) or 'all' (those of the dataset's case); see "
+        "rotorest.experiments.EXPERIMENTS",
     )
     parser.add_argument("--out", required=True, help="run directory")
     parser.add_argument("--seed", type=int, default=0)
@@ -413,12 +414,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = parser.parse_args(argv)
 
     try:
-        names = (
-            sorted(experiments.EXPERIMENTS)
-            if "all" in args.experiment
-            else [experiments.get(n).name for n in args.experiment]
-        )
+        names = [experiments.get(n).name for n in args.experiment if n != "all"]
         ds = Dataset(args.dataset)
+        if "all" in args.experiment:
+            names = experiments.for_case(ds.grid.get("case"))
     except (ValueError, OSError) as e:
         print(f"rotorest.train: {e}", file=sys.stderr)
         return 2
