@@ -355,10 +355,10 @@ class Dataset:
         truth_rows = {lead: at[valid] for lead, at in truth_rows.items()}
         self._check_alignment(pmu, truth_table, rows, truth_rows[0])
 
-        # One gather of (row, lag) pairs from the selected columns lands lag-major, in place.
-        picked = _select_columns(pmu.values, input_cols).astype(dtype, copy=False)
-        x = np.take(picked, rows[:, None] - np.asarray(lag_list), axis=0)
-        x = x.reshape(len(rows), len(lag_list) * len(input_cols))
+        # One gather of (row, lag) pairs lands lag-major: x[r, lag, column], flattened.
+        source = _select_columns(pmu.values, input_cols)
+        x = source[rows[:, None] - np.asarray(lag_list, dtype=np.int64)]
+        x = x.reshape(len(rows), len(lag_list) * len(input_cols)).astype(dtype, copy=False)
         y = np.empty((len(rows), len(parsed)), dtype=dtype)
         for j, t in enumerate(parsed):
             at = truth_rows[t.lead]
@@ -625,11 +625,11 @@ def _targets(targets: Sequence[str], horizon: int) -> list[_Target]:
 
 
 def _select_columns(values: np.ndarray, columns: np.ndarray) -> np.ndarray:
-    """``values[:, columns]`` as a contiguous array; a plain slice copy when the columns are a
-    consecutive run (the default inputs are), which is several times faster than a gather."""
+    """``values[:, columns]``: a view when the columns are a consecutive run (the default
+    inputs are), so the row gather reads the table in place; else a copy."""
     first = int(columns[0])
     if np.array_equal(columns, np.arange(first, first + len(columns))):
-        return np.ascontiguousarray(values[:, first : first + len(columns)])
+        return values[:, first : first + len(columns)]
     return np.take(values, columns, axis=1)
 
 
