@@ -505,3 +505,18 @@ def test_table_4_4_grid_splits_by_role_and_pairs_real_truth(kundur):
     np.testing.assert_array_equal(rows.y[mine, 0], truth.scenario(first)[nearest, 1])
     # The first row is at the PMU's third report (two earlier ones are needed).
     assert rows.time_s[mine][0] == pmu.scenario(first)[2, 0]
+
+
+def test_split_keeps_a_lone_unstable_scenario_for_learning():
+    # Our rule (Dataset.split docstring): a class with one scenario in a condition cannot be on
+    # both sides, so the nets get to learn from it. 8 scenarios, the longest one unstable.
+    raw = coded_raw([list(range(4))] * 8)
+    raw["params"][7].update(stable=False, pole_slip_time_s=0.3)
+    ds = Dataset.from_raw(raw)
+    split = ds.split(seed=0, validation=0.0)
+    assert 7 in split.learn and len(split.test) == 2  # round(0.25 x 8)
+    assert ds.scenarios.stable[split.test].all()
+    # With two unstable ones, one goes to each side.
+    raw["params"][6].update(stable=False, pole_slip_time_s=0.35)
+    split = Dataset.from_raw(raw).split(seed=0, validation=0.0)
+    assert len({6, 7} & set(split.test)) == 1 and len({6, 7} & set(split.learn)) == 1
