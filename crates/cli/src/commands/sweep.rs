@@ -73,15 +73,19 @@ pub fn run(args: SweepArgs) -> anyhow::Result<ExitCode> {
         Err(err) => return Err(err).context(format!("sweep into '{}'", args.out.display())),
     };
     let total_s = started.elapsed().as_secs_f64();
+    let ccts = if grid.cct_search.enabled {
+        format!("{} CCTs not found", summary.cct_not_found)
+    } else {
+        "no CCT search".to_owned()
+    };
     eprintln!(
-        "rotorgen: wrote {} scenarios of {} conditions to '{}' in {:.1} s ({} failed, {} CCTs not \
-         found, {} resumed)",
+        "rotorgen: wrote {} scenarios of {} conditions to '{}' in {:.1} s ({} failed, {ccts}, {} \
+         resumed)",
         summary.scenarios,
         summary.conditions,
         summary.output.display(),
         total_s,
         summary.failed,
-        summary.cct_not_found,
         summary.resumed,
     );
     eprintln!("rotorgen: time {}", reporter.timings(total_s));
