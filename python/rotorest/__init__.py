@@ -20,11 +20,13 @@ from rotorest._rotorest import (
     MLP_FORMAT_VERSION,
     Estimate,
     Estimator,
+    Pmu,
     __version__,
     case_toml,
     cases,
     sweep,
 )
+from rotorest.simulation import Simulation, Table, cct, simulate
 
 __all__ = [
     "COLUMNS",
@@ -33,13 +35,18 @@ __all__ = [
     "Dataset",
     "Estimate",
     "Estimator",
+    "Pmu",
     "RotorMLP",
+    "Simulation",
+    "Table",
     "__version__",
     "case_toml",
     "cases",
+    "cct",
     "export",
     "input_names",
     "load",
+    "simulate",
     "sweep",
 ]
 

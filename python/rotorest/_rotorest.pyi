@@ -115,3 +115,81 @@ class Estimator:
     def dtype(self) -> str: ...
     @property
     def layer_widths(self) -> list[list[int]]: ...
+
+class _Table(TypedDict):
+    columns: list[str]
+    values: npt.NDArray[np.float64]
+    """(rows, len(columns)), C-contiguous."""
+
+class _SimulateResult(TypedDict):
+    case: str
+    scenario: dict[str, Any]
+    summary: dict[str, Any]
+    """The keys of ``rotorgen simulate --json``."""
+    truth: _Table
+    pmu: _Table | None
+    waveforms: _Table | None
+
+def simulate(
+    case: _Path,
+    *,
+    level: str | None = None,
+    topology: str | None = None,
+    fault: Literal["3ph", "1ph", "none"] = "3ph",
+    place: str | None = None,
+    clearing: str | None = None,
+    duration_s: float | None = None,
+    t_end_s: float | None = None,
+    step_s: float | None = None,
+    waveforms: bool = False,
+    pmu: bool = True,
+) -> _SimulateResult:
+    """One scenario on the EMT engine without the GIL (see ``rotorest.simulation.simulate``)."""
+
+def cct(
+    case: _Path,
+    *,
+    level: str | None = None,
+    topology: str | None = None,
+    fault: Literal["3ph", "1ph"] = "3ph",
+    place: str | None = None,
+    clearing: str | None = None,
+    t_end_s: float | None = None,
+    step_s: float | None = None,
+    min_s: float = 0.0,
+    max_s: float | None = None,
+    tolerance_s: float = 1e-3,
+) -> dict[str, Any]:
+    """CCT by bisection: ``{"cct_s", "simulations", "status", "unstable_s"}``."""
+
+class Pmu:
+    """The pmu crate's synchrophasor estimator (RMS phasors, angles in (-pi, pi])."""
+
+    def __init__(
+        self,
+        samples_per_cycle: int = 16,
+        report_rate_hz: float = 60.0,
+        nominal_hz: float = 60.0,
+        kind: Literal["dft", "dft-tracking", "p-class", "m-class"] = "dft",
+        anti_alias: bool = True,
+    ) -> None: ...
+    def estimate(
+        self,
+        samples: npt.NDArray[np.float64],
+        fs_hz: float,
+        *,
+        start_time_s: float = 0.0,
+        groups: list[tuple[int, int, int]] | None = None,
+    ) -> dict[str, npt.NDArray[np.float64]]:
+        """Reports of a (samples,) or (channels, samples) array: time_s, magnitude, angle_rad
+        ((reports,) or (reports, channels)), frequency_hz, rocof_hz_per_s."""
+    @property
+    def samples_per_cycle(self) -> int: ...
+    @property
+    def report_rate_hz(self) -> float: ...
+    @property
+    def nominal_hz(self) -> float: ...
+    @property
+    def kind(self) -> str: ...
+    @property
+    def anti_alias(self) -> bool: ...

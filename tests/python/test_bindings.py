@@ -3,10 +3,16 @@
 The dataset loader is checked against the official `mcap` package decoding the same file as
 docs/dataset.md §4 describes; the sweep that writes it is a tiny grid on the EMT engine (one
 condition of `mis-reduced`, three fault durations, 0.4 s runs) made through the binding itself.
+`simulate` and `cct` are compared with the `rotorgen` CLI ($ROTORGEN, or built by cargo) and the
+dataset; `Pmu` with closed-form phasors of pure sinusoids.
 """
 
 import json
+import os
+import pathlib
+import shutil
 import struct
+import subprocess
 
 import numpy as np
 import pytest
@@ -15,6 +21,8 @@ from mcap.writer import Writer
 
 import rotorest
 from rotorest import _rotorest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
 
 TINY_GRID = {
     "case": "mis-reduced",
@@ -192,3 +200,198 @@ def test_load_dataset_refuses_a_payload_shorter_than_its_header_says(tiny_sweep,
     short = rewrite(path, tmp_path / "short.mcap", payloads=lambda ps: [ps[0][:-8], *ps[1:]])
     with pytest.raises(_rotorest.DatasetError, match="scenario 0"):
         _rotorest.load_dataset(short)
+
+
+# --- cases -----------------------------------------------------------------------------------
+
+
+def test_cases_lists_the_built_in_cases_with_their_summaries():
+    listed = rotorest.cases()
+    assert list(listed) == ["kundur-omib", "mis-reduced"]
+    assert all(isinstance(about, str) and about and "\n" not in about for about in listed.values())
+
+
+def test_case_toml_is_the_embedded_source_file():
+    # Reference: the TOML files the `cases` crate embeds (what `rotorgen case show` prints).
+    for name in rotorest.cases():
+        assert (
+            rotorest.case_toml(name) == (ROOT / "crates/cases/builtin" / f"{name}.toml").read_text()
+        )
+
+
+def test_case_toml_unknown_name_lists_the_valid_ones():
+    with pytest.raises(ValueError, match=r"unknown case 'nope'.*kundur-omib, mis-reduced"):
+        rotorest.case_toml("nope")
+
+
+# --- simulate and cct ------------------------------------------------------------------------
+
+TINY_SCENARIO = {"level": "100", "topology": "base", "place": "1", "clearing": "self"}
+
+
+def rotorgen(*args):
+    """`rotorgen` output: $ROTORGEN if set, else built from this tree by cargo (test profile)."""
+    exe = os.environ.get("ROTORGEN")
+    if exe:
+        cmd = [exe]
+    else:
+        cargo = shutil.which("cargo")
+        if cargo is None:
+            pytest.skip("neither $ROTORGEN nor cargo: cannot run the rotorgen CLI to compare")
+        cmd = [cargo, "run", "--quiet", "--profile", "test", "-p", "rotorgen", "--"]
+    done = subprocess.run([*cmd, *args], cwd=ROOT, check=True, capture_output=True, text=True)
+    return done.stdout
+
+
+def test_simulate_tables_equal_the_sweep_dataset_of_the_same_scenario(tiny_sweep):
+    # Reference: the dataset the sweep wrote through `study::SweepRunner` for the same scenario
+    # (no noise): same column names, same values bit for bit.
+    path, _ = tiny_sweep
+    loaded = _rotorest.load_dataset(path)
+    i = [p["fault_duration_s"] for p in loaded["params"]].index(0.1)
+    run = rotorest.simulate("mis-reduced", **TINY_SCENARIO, duration_s=0.1, t_end_s=0.4)
+    assert run.case == "mis-reduced"
+    assert run.scenario["duration_s"] == 0.1 and run.scenario["fault"] == "3ph"
+    for name, table in (("pmu", run.pmu), ("truth", run.truth)):
+        stored = loaded["tables"][name]
+        lo, hi = stored["offsets"][i], stored["offsets"][i + 1]
+        assert table.columns == stored["columns"]
+        assert table.values.flags.c_contiguous
+        np.testing.assert_array_equal(table.values, stored["values"][lo:hi])
+    assert run.pmu.columns[1:31] == rotorest.COLUMNS
+    # study stamps truth at k/R and PMU reports at round(k)/R: equal to within an ulp.
+    np.testing.assert_allclose(run.time_s, run.pmu.time_s, rtol=0, atol=1e-12)
+    assert run.waveforms is None
+
+
+@pytest.mark.parametrize("duration_s", [0.1, 0.35])
+def test_simulate_summary_equals_rotorgen_simulate_json(duration_s):
+    # Reference: `rotorgen simulate --json` on the same scenario (a stable 0.1 s and an unstable
+    # 0.35 s fault: the CCT is 0.305 s, docs/test-systems.md). Without --out the CLI stops at the
+    # pole slip, as the binding does with nothing recorded. Only wall time may differ.
+    flags = ["--level", "100", "--topology", "base", "--place", "1", "--clearing", "self"]
+    cli = json.loads(
+        rotorgen("simulate", "--json", *flags, "--duration", str(duration_s), "--t-end", "1.0")
+    )
+    run = rotorest.simulate(
+        "mis-reduced", **TINY_SCENARIO, duration_s=duration_s, t_end_s=1.0, pmu=False
+    )
+    assert set(run.summary) == set(cli)
+    del cli["wall_seconds"], run.summary["wall_seconds"]
+    assert run.summary == cli
+    assert run.summary["stable"] is (duration_s < 0.305)
+    assert run.pmu is None
+
+
+def test_simulate_waveforms_are_every_step_in_si_units():
+    run = rotorest.simulate("mis-reduced", duration_s=0.05, t_end_s=0.2, waveforms=True)
+    w = run.waveforms
+    assert w.columns[0] == "time_s" and "v_bus2000_a_v" in w and "i_tl1_c_a" in w
+    np.testing.assert_allclose(np.diff(w.time_s), 50e-6, rtol=1e-9)
+    assert len(w) == round(0.2 / 50e-6) + 1
+
+
+def test_simulate_accepts_a_case_file_and_names_file_line_and_key_when_malformed(tmp_path):
+    good = tmp_path / "omib.toml"
+    good.write_text(rotorest.case_toml("kundur-omib"))
+    run = rotorest.simulate(good, duration_s=0.05, t_end_s=0.2, pmu=False)
+    assert run.case == "kundur-omib" and run.summary["stable"] is True
+    text = rotorest.case_toml("kundur-omib").replace("[scenario]\n", "[scenario]\nlevle = 1\n", 1)
+    line = text.splitlines().index("levle = 1") + 1
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text)
+    with pytest.raises(ValueError, match=rf"bad\.toml.*line {line}.*levle"):
+        rotorest.simulate(bad)
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"case": "nope"}, r"unknown case 'nope': not a built-in case \(valid: kundur-omib"),
+        ({"case": "mis-reduced", "level": "55"}, r"unknown level '55'; valid levels: 100"),
+        ({"case": "mis-reduced", "place": "9"}, r"unknown place '9'"),
+        ({"case": "mis-reduced", "fault": "2ph"}, r"fault '2ph': expected '3ph', '1ph' or 'none'"),
+    ],
+)
+def test_simulate_bad_input_raises_the_rust_message(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        rotorest.simulate(kwargs.pop("case"), t_end_s=0.05, **kwargs)
+
+
+def test_cct_equals_rotorgen_cct_json_and_the_thesis_within_the_model_gap():
+    # Reference: `rotorgen cct --json`, and the thesis's CCT of kundur-omib (1100 MW, fault at
+    # L2 begin, L2 tripped): 0.292 s; our model gives 0.272 s (docs/test-systems.md: Kundur's
+    # operating point, the thesis states none), so 0.03 s is the documented model gap.
+    flags = ["--case", "kundur-omib", "--place", "L2-begin", "--clearing", "trip"]
+    cli = json.loads(rotorgen("cct", "--json", *flags, "--t-end", "1.0"))
+    got = rotorest.cct("kundur-omib", place="L2-begin", clearing="trip", t_end_s=1.0)
+    assert {k: got[k] for k in cli} == cli
+    assert got["status"] == "found"
+    assert got["cct_s"] < got["unstable_s"] <= got["cct_s"] + 1e-3 + 1e-9
+    assert got["cct_s"] == pytest.approx(0.292, abs=0.03)
+
+
+def test_cct_without_a_fault_is_refused():
+    with pytest.raises(ValueError, match="needs a fault"):
+        rotorest.cct("kundur-omib", fault="none")
+
+
+# --- Pmu -------------------------------------------------------------------------------------
+
+
+def test_pmu_pure_cosine_gives_its_rms_phasor_and_nominal_frequency():
+    # Closed form (docs/conventions.md): x(t) = A cos(2*pi*60*t + phi) has the phasor
+    # (A/sqrt(2)) at phi. Tolerance 1e-4 relative: the anti-aliasing filter's passband ripple
+    # is <= 1e-4 (pmu::AntiAlias::Default); the one-cycle DFT is exact at nominal frequency.
+    fs_hz, amplitude, phi = 9600.0, 2.0, 0.7
+    t = np.arange(int(0.5 * fs_hz)) / fs_hz
+    out = rotorest.Pmu().estimate(amplitude * np.cos(2 * np.pi * 60 * t + phi), fs_hz)
+    settled = out["time_s"] >= 0.05
+    assert settled.sum() > 20 and out["magnitude"].shape == out["time_s"].shape
+    np.testing.assert_allclose(out["magnitude"][settled], amplitude / np.sqrt(2), rtol=2e-4)
+    np.testing.assert_allclose(out["angle_rad"][settled], phi, atol=2e-4)
+    np.testing.assert_allclose(out["frequency_hz"][settled], 60.0, atol=1e-3)
+    np.testing.assert_allclose(np.diff(out["time_s"]), 1 / 60, rtol=1e-9)
+
+
+def test_pmu_three_phase_off_nominal_set_with_frequency_tracking():
+    # Closed form: a balanced set at 61 Hz, sqrt(2)*X cos(2*pi*61*t + phi - k*2*pi/3), has in
+    # the 60 Hz synchronous frame the phasor X at phi + 2*pi*(61 - 60)*t - k*2*pi/3, frequency
+    # 61 Hz. The tracking DFT removes the off-nominal leakage exactly for one sinusoid; 1e-3
+    # covers the anti-aliasing filter's ripple and the frequency estimate's error.
+    fs_hz, rms, phi, f = 9600.0, 1.0, 0.3, 61.0
+    t = np.arange(int(0.5 * fs_hz)) / fs_hz
+    shifts = np.array([0.0, -2 * np.pi / 3, 2 * np.pi / 3])
+    x = np.sqrt(2) * rms * np.cos(2 * np.pi * f * t + phi + shifts[:, None])
+    out = rotorest.Pmu(kind="dft-tracking").estimate(x, fs_hz, groups=[(0, 1, 2)])
+    settled = out["time_s"] >= 0.1
+    assert out["magnitude"].shape == (len(out["time_s"]), 3)
+    np.testing.assert_allclose(out["frequency_hz"][settled], f, atol=1e-2)
+    np.testing.assert_allclose(out["magnitude"][settled], rms, rtol=1e-3)
+    want = phi + 2 * np.pi * (f - 60) * out["time_s"][settled, None] + shifts
+    err = np.angle(np.exp(1j * (out["angle_rad"][settled] - want)))
+    np.testing.assert_allclose(err, 0.0, atol=1e-3)
+
+
+def test_pmu_strided_input_gives_the_same_reports_as_contiguous():
+    fs_hz = 4800.0
+    t = np.arange(2400) / fs_hz
+    x = np.stack([np.cos(2 * np.pi * 60 * t), 0.5 * np.sin(2 * np.pi * 60 * t)])
+    pmu = rotorest.Pmu()
+    a = pmu.estimate(np.ascontiguousarray(x), fs_hz)
+    b = pmu.estimate(np.asfortranarray(x), fs_hz)
+    for key in a:
+        np.testing.assert_array_equal(a[key], b[key])
+
+
+def test_pmu_bad_settings_and_samples_raise_the_estimator_messages():
+    with pytest.raises(ValueError, match=r"estimator.*dft-tracking"):
+        rotorest.Pmu(kind="fft")
+    with pytest.raises(ValueError, match="samples_per_cycle"):
+        rotorest.Pmu(samples_per_cycle=20)
+    x = np.ones(1000)
+    x[10] = np.nan
+    with pytest.raises(ValueError, match=r"sample 10.*not finite"):
+        rotorest.Pmu().estimate(x, 9600.0)
+    with pytest.raises(ValueError, match="3 dimensions"):
+        rotorest.Pmu().estimate(np.ones((1, 2, 3)), 9600.0)

@@ -1,9 +1,9 @@
 //! The compiled half of the `rotorest` Python package. It only converts between Python and the
 //! library crates; the Python layer in `python/rotorest` is what users read.
 //!
-//! One module per topic: [`dataset`] (`load_dataset`), [`sweep`], [`case`] (`cases`,
-//! `case_toml`), [`mlp`] (the streaming estimator); [`errors`] and [`json`] are the shared
-//! conversions.
+//! One module per topic: [`dataset`] (`load_dataset`), [`sweep`], [`simulate`] (`simulate`,
+//! `cct`), [`pmu`] (`Pmu`), [`case`] (`cases`, `case_toml`), [`mlp`] (the streaming
+//! estimator); [`errors`] and [`json`] are the shared conversions.
 
 use pyo3::prelude::*;
 
@@ -12,6 +12,8 @@ mod dataset;
 mod errors;
 mod json;
 mod mlp;
+mod pmu;
+mod simulate;
 mod sweep;
 
 #[pymodule]
@@ -21,6 +23,8 @@ fn _rotorest(m: &Bound<'_, PyModule>) -> PyResult<()> {
     case::register(m)?;
     dataset::register(m)?;
     sweep::register(m)?;
+    simulate::register(m)?;
+    pmu::register(m)?;
     mlp::register(m)?;
     Ok(())
 }
