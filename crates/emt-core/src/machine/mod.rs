@@ -60,6 +60,7 @@ mod classical;
 mod data;
 mod stator;
 mod synchronous;
+mod trig;
 
 pub use base::MachineBase;
 pub use classical::{ClassicalData, ClassicalMachine};

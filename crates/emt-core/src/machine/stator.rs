@@ -18,7 +18,7 @@ pub(crate) struct ParkAngles {
 
 impl ParkAngles {
     pub(crate) fn new(theta_rad: f64) -> Self {
-        let (s, c) = theta_rad.sin_cos();
+        let (s, c) = super::trig::sin_cos(theta_rad);
         Self {
             cos: [c, -0.5 * c + SQRT3_2 * s, -0.5 * c - SQRT3_2 * s],
             sin: [s, -0.5 * s - SQRT3_2 * c, -0.5 * s + SQRT3_2 * c],
@@ -81,7 +81,8 @@ pub(crate) struct SeqGain {
 impl SeqGain {
     #[inline]
     pub(crate) fn apply(&self, x: [f64; 3]) -> [f64; 3] {
-        let m = (x[0] + x[1] + x[2]) / 3.0;
+        // × 1/3 rather than ÷ 3: a division is several times the latency of a product.
+        let m = (x[0] + x[1] + x[2]) * (1.0 / 3.0);
         let dz = (self.zero - self.pos) * m;
         [
             self.pos * x[0] + dz,

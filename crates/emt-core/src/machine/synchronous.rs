@@ -99,6 +99,37 @@ impl AxisStepper {
     }
 }
 
+/// Which saturation law applies, decided once from the equivalent circuit.
+#[derive(Debug, Clone, Copy)]
+enum SaturationMode {
+    None,
+    /// PSS/E GENSAL: driven by E'q, d axis only.
+    TransientEmf {
+        lad_par_lfd: f64,
+    },
+    /// Round rotor: air-gap flux magnitude, both axes.
+    AirGapDq,
+    /// Salient pole: ψad alone, d axis only.
+    AirGapD,
+}
+
+impl SaturationMode {
+    fn new(c: &EquivalentCircuit, ladu: f64) -> Self {
+        if matches!(c.saturation, crate::control::SaturationCurve::None) {
+            Self::None
+        } else if c.saturation_on_e_q {
+            let lfd = c.d.l_pu[0];
+            Self::TransientEmf {
+                lad_par_lfd: ladu * lfd / (ladu + lfd),
+            }
+        } else if c.saturate_q {
+            Self::AirGapDq
+        } else {
+            Self::AirGapD
+        }
+    }
+}
+
 /// A synchronous machine, full-order dq0 with stator transients, owning its exciter and
 /// governor. Create it with [`SynchronousMachine::new`] at an operating point; it then starts
 /// in steady state (every derivative zero).
@@ -108,8 +139,16 @@ pub struct SynchronousMachine {
     circuit: EquivalentCircuit,
     omega0: f64,
     step_s: f64,
-    v_base_v: f64,
     i_base_a: f64,
+    // Per-step constants, precomputed so the step has no divisions by constants.
+    inv_v_base: f64,
+    /// ω0·h (δ prediction) and ω0·h/2 (trapezoidal δ update).
+    omega0_h: f64,
+    half_omega0_h: f64,
+    /// Swing equation: `2H/h − D/2` and `1/(2H/h + D/2)`.
+    swing_keep: f64,
+    swing_inv_den: f64,
+    saturation: SaturationMode,
     conductance_s: [[f64; 3]; 3],
     stator: Stator,
     d_step: AxisStepper,
@@ -124,8 +163,6 @@ pub struct SynchronousMachine {
     delta_l: f64,
     inv_l_d: [f64; 2],
     inv_l_q: [f64; 2],
-    two_h: f64,
-    d_pu: f64,
     // Rotor and mechanical state at step n.
     psi_d_rotor: [f64; 2],
     psi_q_rotor: [f64; 2],
@@ -207,11 +244,18 @@ impl SynchronousMachine {
                 *g /= z_base;
             }
         }
+        let swing_k = 2.0 * data.h_s / step_s;
+        let saturation = SaturationMode::new(&circuit, ladu);
         let mut m = Self {
             base,
             omega0,
             step_s,
-            v_base_v: base.v_base_peak_v(),
+            inv_v_base: 1.0 / base.v_base_peak_v(),
+            omega0_h: omega0 * step_s,
+            half_omega0_h: 0.5 * omega0 * step_s,
+            swing_keep: swing_k - 0.5 * data.d_pu,
+            swing_inv_den: 1.0 / (swing_k + 0.5 * data.d_pu),
+            saturation,
             i_base_a: base.i_base_peak_a(),
             conductance_s,
             stator,
@@ -226,8 +270,6 @@ impl SynchronousMachine {
             delta_l: 0.5 * (ld_step - lq_step),
             inv_l_d,
             inv_l_q,
-            two_h: 2.0 * data.h_s,
-            d_pu: data.d_pu,
             circuit,
             psi_d_rotor: [0.0; 2],
             psi_q_rotor: [0.0; 2],
@@ -262,19 +304,24 @@ impl SynchronousMachine {
     }
 
     /// Saturation currents (d, q) for air-gap fluxes ψad, ψaq and stator current id.
+    #[inline]
     fn saturation_currents(&self, psi_ad: f64, psi_aq: f64, id: f64) -> (f64, f64) {
-        let c = &self.circuit;
-        if c.saturation_on_e_q {
-            // E'q = ψd + X'd·id = ψad + (Lad‖Lfd)·id, PSS/E's transient EMF.
-            let lad_par_lfd = self.ladu * c.d.l_pu[0] / (self.ladu + c.d.l_pu[0]);
-            let e_q = psi_ad + lad_par_lfd * id;
-            (e_q * c.saturation.value(e_q.abs()) / self.ladu, 0.0)
-        } else if self.circuit.saturate_q {
-            let psi_at = psi_ad.hypot(psi_aq);
-            let s = c.saturation.value(psi_at) / self.ladu;
-            (psi_ad * s, psi_aq * s)
-        } else {
-            (psi_ad * c.saturation.value(psi_ad.abs()) / self.ladu, 0.0)
+        let curve = &self.circuit.saturation;
+        match self.saturation {
+            SaturationMode::None => (0.0, 0.0),
+            SaturationMode::TransientEmf { lad_par_lfd } => {
+                // E'q = ψd + X'd·id = ψad + (Lad‖Lfd)·id, PSS/E's transient EMF.
+                let e_q = psi_ad + lad_par_lfd * id;
+                (e_q * curve.value(e_q.abs()) / self.ladu, 0.0)
+            }
+            SaturationMode::AirGapDq => {
+                // sqrt of the sum of squares, not hypot: the fluxes are O(1), so neither
+                // overflow nor underflow can occur, and hypot costs several times more.
+                let psi_at = (psi_ad * psi_ad + psi_aq * psi_aq).sqrt();
+                let s = curve.value(psi_at) / self.ladu;
+                (psi_ad * s, psi_aq * s)
+            }
+            SaturationMode::AirGapD => (psi_ad * curve.value(psi_ad.abs()) / self.ladu, 0.0),
         }
     }
 
@@ -509,16 +556,15 @@ impl NortonDevice for SynchronousMachine {
     }
 
     fn mid_step_injection_a(&mut self, v_mid_v: [f64; 3], _t_mid_s: f64) -> Option<[f64; 3]> {
-        let inv_vb = 1.0 / self.v_base_v;
+        let inv_vb = self.inv_v_base;
         let inj = self.stator.mid_step(v_mid_v.map(|x| x * inv_vb))?;
         Some(inj.map(|x| x * self.i_base_a))
     }
 
     fn injection_a(&mut self, t_next_s: f64) -> [f64; 3] {
         // Second-order (Adams–Bashforth) prediction of δ, linear extrapolation of Ẽ in dq.
-        let h = self.step_s;
         let delta_pred = self.delta_rad
-            + self.omega0 * h * (1.5 * (self.omega_pu - 1.0) - 0.5 * (self.omega_prev_pu - 1.0));
+            + self.omega0_h * (1.5 * (self.omega_pu - 1.0) - 0.5 * (self.omega_prev_pu - 1.0));
         self.angles = ParkAngles::new(d_axis_angle(delta_pred, self.omega0, t_next_s));
         // Ẽ(n+1) = A − Δ·id(n+1) (d), A + Δ·iq(n+1) (q): only the saliency term Δ·i is
         // extrapolated.
@@ -537,7 +583,7 @@ impl NortonDevice for SynchronousMachine {
     }
 
     fn accept_voltage(&mut self, v_terminal_v: [f64; 3], _t_next_s: f64) {
-        let inv_vb = 1.0 / self.v_base_v;
+        let inv_vb = self.inv_v_base;
         let v = [
             v_terminal_v[0] * inv_vb,
             v_terminal_v[1] * inv_vb,
@@ -546,7 +592,8 @@ impl NortonDevice for SynchronousMachine {
         let i = self.stator.current(v);
         let (id, iq) = self.angles.dq_of(i);
         let (vd, vq) = self.angles.dq_of(v);
-        let vt = vd.hypot(vq);
+        // Not hypot: vd, vq are O(1) pu, so the plain form cannot overflow and costs less.
+        let vt = (vd * vd + vq * vq).sqrt();
 
         // Exciter (field current from the previous step), then the rotor windings.
         let efd = self.exciter.step(vt, self.ifd_pu);
@@ -579,12 +626,10 @@ impl NortonDevice for SynchronousMachine {
         // Governor (speed of the previous step), then the swing equation, trapezoidal.
         let pm = self.governor.step(self.omega_pu - 1.0);
         let dw = self.omega_pu - 1.0;
-        let k = self.two_h / self.step_s;
-        let tm_new = pm / self.omega_pu;
-        let tm_old = self.pm_pu / self.omega_pu;
-        let dw_new = (dw * (k - 0.5 * self.d_pu) + 0.5 * (tm_new - te + tm_old - self.te_pu))
-            / (k + 0.5 * self.d_pu);
-        self.delta_rad += 0.5 * self.omega0 * self.step_s * (dw_new + dw);
+        // Both torques Pm/ω are taken at the old speed (explicit in ω, as before).
+        let tm_sum = (pm + self.pm_pu) / self.omega_pu;
+        let dw_new = (dw * self.swing_keep + 0.5 * (tm_sum - te - self.te_pu)) * self.swing_inv_den;
+        self.delta_rad += self.half_omega0_h * (dw_new + dw);
         self.omega_prev_pu = self.omega_pu;
         self.omega_pu = 1.0 + dw_new;
         self.pm_pu = pm;

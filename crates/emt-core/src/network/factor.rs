@@ -6,9 +6,10 @@
 //! faer's factors: by default ([`SolveMethod::Sparse`]) a substitution over their nonzeros
 //! only (the unknowns are ordered by minimum degree in `solver`, so the reduced Mexican
 //! system's factors hold 498 entries instead of 3600). Measured in `benches/step.rs` at
-//! n = 60 (thread CPU time): sparse 0.69 µs, explicit inverse 1.1 µs, dense substitution
-//! 1.9 µs, faer's `solve_in_place` 3.1 µs (its per-call set-up costs more than the
-//! arithmetic at this size).
+//! n = 60 (thread CPU time, loaded 2-core machine): sparse 0.60 µs (0.70 µs with bounds
+//! checks in its inner loops), explicit inverse 1.09 µs, dense substitution 1.82 µs, faer's
+//! `solve_in_place` 2.90 µs (its per-call set-up costs more than the arithmetic at this
+//! size).
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::linalg::lu::partial_pivoting::{factor, solve};
@@ -114,28 +115,51 @@ impl SparseFactors {
 
     /// `x = U⁻¹ L⁻¹ P b` over the nonzeros only.
     fn solve(&self, perm: &[usize], b: &[f64], x: &mut [f64]) {
-        for (xi, &p) in x.iter_mut().zip(perm) {
-            *xi = b[p];
-        }
         let n = x.len();
+        assert!(
+            perm.len() == n
+                && b.len() == n
+                && self.l_ptr.len() == n + 1
+                && self.u_ptr.len() == n + 1
+                && self.u_dinv.len() == n,
+            "factors extracted for this order"
+        );
+        debug_assert!(perm.iter().all(|&p| p < n));
         debug_assert!(self.l_idx.iter().chain(&self.u_idx).all(|&i| i < n));
-        for j in 0..n {
-            let xj = x[j];
-            if xj != 0.0 {
-                let (a, e) = (self.l_ptr[j], self.l_ptr[j + 1]);
-                for (&i, &l) in self.l_idx[a..e].iter().zip(&self.l_val[a..e]) {
-                    // SAFETY: `extract` stores only row indices of an n×n matrix (< n).
-                    unsafe { *x.get_unchecked_mut(i) -= l * xj };
+        debug_assert!(self.l_ptr[n] <= self.l_val.len() && self.u_ptr[n] <= self.u_val.len());
+        // SAFETY (every unchecked access below): `extract` stores row indices of an n×n
+        // matrix (< n), column pointers that are nondecreasing and end at the index/value
+        // lengths, and n + 1 pointers; `perm` is faer's permutation of 0..n; the lengths are
+        // asserted above. The checked form spends more instructions on bounds than on the
+        // arithmetic of these short columns.
+        unsafe {
+            for (xi, &p) in x.iter_mut().zip(perm) {
+                *xi = *b.get_unchecked(p);
+            }
+            for j in 0..n {
+                let xj = *x.get_unchecked(j);
+                if xj != 0.0 {
+                    let (a, e) = (
+                        *self.l_ptr.get_unchecked(j),
+                        *self.l_ptr.get_unchecked(j + 1),
+                    );
+                    for k in a..e {
+                        let i = *self.l_idx.get_unchecked(k);
+                        *x.get_unchecked_mut(i) -= *self.l_val.get_unchecked(k) * xj;
+                    }
                 }
             }
-        }
-        for j in (0..n).rev() {
-            let xj = x[j] * self.u_dinv[j];
-            x[j] = xj;
-            let (a, e) = (self.u_ptr[j], self.u_ptr[j + 1]);
-            for (&i, &u) in self.u_idx[a..e].iter().zip(&self.u_val[a..e]) {
-                // SAFETY: as above, i < n.
-                unsafe { *x.get_unchecked_mut(i) -= u * xj };
+            for j in (0..n).rev() {
+                let xj = *x.get_unchecked(j) * *self.u_dinv.get_unchecked(j);
+                *x.get_unchecked_mut(j) = xj;
+                let (a, e) = (
+                    *self.u_ptr.get_unchecked(j),
+                    *self.u_ptr.get_unchecked(j + 1),
+                );
+                for k in a..e {
+                    let i = *self.u_idx.get_unchecked(k);
+                    *x.get_unchecked_mut(i) -= *self.u_val.get_unchecked(k) * xj;
+                }
             }
         }
     }

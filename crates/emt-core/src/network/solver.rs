@@ -68,8 +68,18 @@ pub(crate) struct Branch {
     pub kind: BranchKind,
     /// Number of live terms in each row (ground and zero terms removed).
     pub lens: [usize; 3],
-    pub v: [f64; 3],
-    pub h: [f64; 3],
+}
+
+/// One live term of a branch row, `coef · x[x]`, flattened out of the branches so that the
+/// per-step gather (branch voltages) and scatter (history into the right-hand side) are
+/// single loops with no per-branch or per-row bookkeeping.
+#[derive(Debug, Clone, Copy)]
+struct Term {
+    /// Position in the solution vector.
+    x: u32,
+    /// Flat row index (the branch's offset + row), into `branch_v`, `branch_h`, `currents`.
+    row: u32,
+    coef: f64,
 }
 
 #[derive(Debug, Clone)]
@@ -139,6 +149,17 @@ pub struct NodalSolver {
     pub(crate) devices: Vec<[usize; 3]>,
     y_ext: Vec<f64>,
     couplings: Vec<Coupling>,
+    /// Every live row term, ordered by the term's place in its row (all first terms, then
+    /// all second terms, …): consecutive gathers then accumulate into different rows, and
+    /// each row still sums its terms in their original order (the same bits as a per-row
+    /// loop).
+    gather_terms: Vec<Term>,
+    /// The live terms of the branches with history (R–L and C) in branch, row, term order
+    /// (the order the right-hand side has always been summed in).
+    scatter_terms: Vec<Term>,
+    /// Branch voltages `A·x` and history currents, one per flat row.
+    branch_v: Vec<f64>,
+    branch_h: Vec<f64>,
     cache: FactorCache,
     /// Solution vector: unknown voltages, imposed voltages, then a 0 for ground.
     pub(crate) x: Vec<f64>,
@@ -380,8 +401,6 @@ impl NodalSolver {
                 rows,
                 offset,
                 kind,
-                v: [0.0; 3],
-                h: [0.0; 3],
             });
             offset += m;
         }
@@ -438,7 +457,37 @@ impl NodalSolver {
             }
         }
         let n_currents = offset + switches.len();
+        let term = |b: &Branch, r: usize, k: usize| Term {
+            x: u32::try_from(b.rows[r].nodes[k]).expect("node count fits in u32"),
+            row: u32::try_from(b.offset + r).expect("row count fits in u32"),
+            coef: b.rows[r].coefs[k],
+        };
+        let mut gather_terms = Vec::new();
+        for k in 0..4 {
+            for b in &branches {
+                for r in 0..b.m {
+                    if k < b.lens[r] {
+                        gather_terms.push(term(b, r, k));
+                    }
+                }
+            }
+        }
+        let mut scatter_terms = Vec::new();
+        for b in branches
+            .iter()
+            .filter(|b| !matches!(b.kind, BranchKind::G { .. }))
+        {
+            for r in 0..b.m {
+                for k in 0..b.lens[r] {
+                    scatter_terms.push(term(b, r, k));
+                }
+            }
+        }
         let mut solver = Self {
+            gather_terms,
+            scatter_terms,
+            branch_v: vec![0.0; offset],
+            branch_h: vec![0.0; offset],
             cache: FactorCache::new(n_u, options.cache_capacity, options.solve_method),
             devices: devices
                 .iter()
@@ -558,28 +607,35 @@ impl NodalSolver {
     /// the right-hand side. Device injections are added by the caller afterwards.
     pub(crate) fn load_rhs(&mut self, rule: Rule) {
         self.rhs.fill(0.0);
-        for b in &mut self.branches {
-            // The trapezoidal history was computed by `update_branches` (or the start-up);
-            // only the backward-Euler half steps need it recomputed.
-            match (&b.kind, rule) {
-                (BranchKind::G { .. }, _) => continue,
-                (_, Rule::Trapezoidal) => {}
-                (BranchKind::Rl { g_a, .. }, Rule::BackwardEulerHalf) => {
-                    let o = b.offset;
-                    let ib = [self.currents[o], self.currents[o + 1], self.currents[o + 2]];
-                    b.h = mv3(g_a, &ib);
-                }
-                (BranchKind::C { gc }, Rule::BackwardEulerHalf) => {
-                    let a = mv3(gc, &b.v);
-                    b.h = [-a[0], -a[1], -a[2]];
-                }
+        // The trapezoidal history was computed by `update_branches` (or the start-up); only
+        // the backward-Euler half steps need it recomputed.
+        if rule == Rule::BackwardEulerHalf {
+            for b in &self.branches {
+                let o = b.offset;
+                let h = match &b.kind {
+                    BranchKind::G { .. } => continue,
+                    BranchKind::Rl { g_a, .. } => mv3(
+                        g_a,
+                        &[self.currents[o], self.currents[o + 1], self.currents[o + 2]],
+                    ),
+                    BranchKind::C { gc } => {
+                        let a = mv3(
+                            gc,
+                            &[self.branch_v[o], self.branch_v[o + 1], self.branch_v[o + 2]],
+                        );
+                        [-a[0], -a[1], -a[2]]
+                    }
+                };
+                self.branch_h[o..o + 3].copy_from_slice(&h);
             }
-            for ((row, &h), &len) in b.rows.iter().zip(&b.h).zip(&b.lens) {
-                for k in 0..len {
-                    debug_assert!(row.nodes[k] < self.rhs.len());
-                    // SAFETY: `new` maps every row node into 0..n_x and rhs has n_x entries.
-                    unsafe { *self.rhs.get_unchecked_mut(row.nodes[k]) -= row.coefs[k] * h };
-                }
+        }
+        let (rhs, h) = (&mut self.rhs, &self.branch_h);
+        for t in &self.scatter_terms {
+            debug_assert!((t.x as usize) < rhs.len() && (t.row as usize) < h.len());
+            // SAFETY: `new` maps every row node into 0..n_x (rhs has n_x entries) and every
+            // row index below the row count (the length of branch_h).
+            unsafe {
+                *rhs.get_unchecked_mut(t.x as usize) -= t.coef * *h.get_unchecked(t.row as usize);
             }
         }
         for c in &self.couplings {
@@ -624,23 +680,33 @@ impl NodalSolver {
 
     /// Branch voltages and currents from the solution.
     pub(crate) fn update_branches(&mut self) {
-        for b in &mut self.branches {
-            for ((v, row), &len) in b.v.iter_mut().zip(&b.rows).zip(&b.lens) {
-                let mut s = 0.0;
-                for k in 0..len {
-                    debug_assert!(row.nodes[k] < self.x.len());
-                    // SAFETY: `new` maps every row node into 0..n_x and x has n_x entries.
-                    s += row.coefs[k] * unsafe { *self.x.get_unchecked(row.nodes[k]) };
-                }
-                *v = s;
+        self.branch_v.fill(0.0);
+        let (bv, x) = (&mut self.branch_v, &self.x);
+        for t in &self.gather_terms {
+            debug_assert!((t.x as usize) < x.len() && (t.row as usize) < bv.len());
+            // SAFETY: as in `load_rhs`, every term's node is < n_x = x.len() and its row is
+            // below the row count (branch_v's length).
+            unsafe {
+                *bv.get_unchecked_mut(t.row as usize) += t.coef * *x.get_unchecked(t.x as usize);
             }
+        }
+        // Every branch is three-phase and they are laid out in order (offset = 3·index), so
+        // the flat rows split into per-branch triples without index arithmetic.
+        let per_branch = self
+            .branches
+            .iter()
+            .zip(self.branch_v.chunks_exact(3))
+            .zip(self.branch_h.chunks_exact_mut(3))
+            .zip(self.currents.chunks_exact_mut(3));
+        for (((b, v), h), i_out) in per_branch {
             let g = match &b.kind {
                 BranchKind::Rl { g, .. } | BranchKind::G { g } => g,
                 BranchKind::C { gc } => gc,
             };
-            let i = add3(mv3(g, &b.v), b.h);
-            self.currents[b.offset..b.offset + 3].copy_from_slice(&i);
-            b.h = trapezoidal_history(&b.kind, &b.v, &i);
+            let v = [v[0], v[1], v[2]];
+            let i = add3(mv3(g, &v), [h[0], h[1], h[2]]);
+            i_out.copy_from_slice(&i);
+            h.copy_from_slice(&trapezoidal_history(&b.kind, &v, &i));
         }
         let base = self.currents.len() - self.switches.len();
         for (k, s) in self.switches.iter_mut().enumerate() {
@@ -751,14 +817,31 @@ impl NodalSolver {
 
     /// Largest |current| over all branches and switches (NaN if any is not finite).
     pub(crate) fn max_abs_current(&self) -> f64 {
-        // f64::max skips NaN, so a non-finite current is caught by the sum instead; the
-        // index is looked up only on the error path (`worst_current`).
-        let (mut m, mut sum) = (0.0f64, 0.0);
-        for &c in &self.currents {
-            m = m.max(c.abs());
-            sum += c;
+        // Plain comparisons skip NaN (as f64::max would, without its per-element NaN
+        // handling), so a non-finite current is caught by the sums instead; four lanes keep
+        // the loop free of a carried dependency. The index is looked up only on the error
+        // path (`worst_current`).
+        let (mut m, mut sum) = ([0.0f64; 4], [0.0f64; 4]);
+        let chunks = self.currents.chunks_exact(4);
+        let rest = chunks.remainder();
+        for c in chunks {
+            for k in 0..4 {
+                let a = c[k].abs();
+                m[k] = if a > m[k] { a } else { m[k] };
+                sum[k] += c[k];
+            }
         }
-        if sum.is_finite() { m } else { f64::NAN }
+        for (k, &c) in rest.iter().enumerate() {
+            let a = c.abs();
+            m[k] = if a > m[k] { a } else { m[k] };
+            sum[k] += c;
+        }
+        let m = m[0].max(m[1]).max(m[2].max(m[3]));
+        if (sum[0] + sum[1] + sum[2] + sum[3]).is_finite() {
+            m
+        } else {
+            f64::NAN
+        }
     }
 
     /// Flat index of the largest or first non-finite current.
@@ -910,7 +993,7 @@ impl NodalSolver {
             self.x[xi] = instantaneous(sol.node_voltage_v(self.x_to_node[xi]));
         }
         self.x[self.n_x - 1] = 0.0;
-        for (b, p) in self.branches.iter_mut().zip(&self.network.primitives) {
+        for (b, p) in self.branches.iter().zip(&self.network.primitives) {
             let yb = primitive_admittance(&p.kind, p.m, sol.omega, sol.model).ok_or_else(|| {
                 NetworkError::InvalidParameter {
                     element: self.network.element_name(p.element).to_owned(),
@@ -922,13 +1005,15 @@ impl NodalSolver {
                 vb[r] = row_phasor(&p.rows[r], sol);
             }
             let ib = complex_mat_vec(&yb, &vb, p.m);
-            let mut i0 = [0.0; 3];
+            let (mut v0, mut i0) = ([0.0; 3], [0.0; 3]);
             for r in 0..p.m {
-                b.v[r] = instantaneous(vb[r]);
+                v0[r] = instantaneous(vb[r]);
                 i0[r] = instantaneous(ib[r]);
                 self.currents[b.offset + r] = i0[r];
             }
-            b.h = trapezoidal_history(&b.kind, &b.v, &i0);
+            let o = b.offset;
+            self.branch_v[o..o + 3].copy_from_slice(&v0);
+            self.branch_h[o..o + 3].copy_from_slice(&trapezoidal_history(&b.kind, &v0, &i0));
         }
         let base = self.currents.len() - self.switches.len();
         for (k, s) in self.switches.iter_mut().enumerate() {
