@@ -395,3 +395,23 @@ def test_pmu_bad_settings_and_samples_raise_the_estimator_messages():
         rotorest.Pmu().estimate(x, 9600.0)
     with pytest.raises(ValueError, match="3 dimensions"):
         rotorest.Pmu().estimate(np.ones((1, 2, 3)), 9600.0)
+
+
+def test_sweep_progress_exception_cancels_into_the_journal_and_resume_finishes(tmp_path):
+    # The cancel path a Ctrl-C takes too: the exception stops new work, the journal keeps what
+    # is done, and a resume completes to the same file as an uninterrupted sweep.
+    out = tmp_path / "cut.mcap"
+
+    def stop_after_first_scenario(phase, done, total, failed):
+        if phase == "scenarios" and done >= 1:
+            raise RuntimeError("stop here")
+
+    with pytest.raises(RuntimeError, match="stop here"):
+        _rotorest.sweep(TINY_GRID, out, jobs=1, progress=stop_after_first_scenario)
+    assert not out.exists()
+    assert (tmp_path / "cut.mcap.journal").exists()
+    summary = _rotorest.sweep(TINY_GRID, out, jobs=1, resume=True)
+    assert summary["scenarios"] == 3 and summary["resumed"] >= 1
+    whole = _rotorest.sweep(TINY_GRID, tmp_path / "whole.mcap", jobs=1)
+    assert whole["resumed"] == 0
+    assert out.read_bytes() == (tmp_path / "whole.mcap").read_bytes()
