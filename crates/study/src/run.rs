@@ -239,7 +239,6 @@ pub fn simulate(
         .and_then(|n| machines.iter().position(|m| &m.name == n))
         .unwrap_or(0);
     let plant_weight: f64 = plant.iter().map(|&k| machines[k].inertia_mws).sum();
-    let report_period_s = 1.0 / options.reporting_rate_hz;
     let mut next_report = 0usize;
     let delta0 = system.sim.device(machines[first].device).delta_rad();
     let mut delta_max = delta0;
@@ -311,7 +310,8 @@ pub fn simulate(
             }
             read(sim, &mut cur);
             loop {
-                let t_report = next_report as f64 * report_period_s;
+                // k / R, as the PMU stamps its reports (k · (1/R) can differ by an ulp).
+                let t_report = next_report as f64 / options.reporting_rate_hz;
                 if t_report > t + step_s * 1e-6 || t_report > t_end_s + step_s / 2.0 {
                     break;
                 }
