@@ -2,7 +2,7 @@
 
     python benches/dataset_rows.py [PATH] [--repeats 5]
 
-PATH defaults to ``/work/runs/full.mcap`` (the default 2880-scenario sweep). Timed, best and
+PATH defaults to ``dataset.mcap`` (the default 2880-scenario sweep). Timed, best and
 median of ``--repeats`` runs, in one process so the ratios hold on a busy machine:
 
 * ``load``: ``Dataset(PATH)`` (the compiled loader; if this wheel has none yet, the same dict read
@@ -50,7 +50,7 @@ def mcap_package_raw(path: Path) -> dict:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("path", nargs="?", default="/work/runs/full.mcap", type=Path)
+    parser.add_argument("path", nargs="?", default="dataset.mcap", type=Path)
     parser.add_argument("--repeats", type=int, default=5)
     args = parser.parse_args()
     if not args.path.is_file():

@@ -2,7 +2,7 @@
 
     python benches/load_dataset.py [PATH] [--repeats 3]
 
-PATH defaults to ``/work/runs/full.mcap`` (the default 2880-scenario sweep). Both read the
+PATH defaults to ``dataset.mcap`` (the default 2880-scenario sweep). Both read the
 compact view (docs/dataset.md §4) into numpy: the baseline is the documented ``mcap`` snippet
 plus the ``np.concatenate`` into one ``(rows, columns)`` array per table that the loader returns.
 Best and median of ``--repeats`` runs each, in one process so the ratio holds on a busy machine.
@@ -49,7 +49,7 @@ def timed(fn, repeats: int) -> tuple[float, float, object]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("path", nargs="?", default="/work/runs/full.mcap")
+    parser.add_argument("path", nargs="?", default="dataset.mcap")
     parser.add_argument("--repeats", type=int, default=3)
     args = parser.parse_args()
     best, median, loaded = timed(lambda: _rotorest.load_dataset(args.path), args.repeats)

@@ -2,7 +2,7 @@
 nets on the learning split and prints the test-split figures beside the thesis's and the
 classical baseline's, with the wall times of loading + table building and of training.
 
-    .venv/bin/python benches/train_targets.py /work/runs/full.mcap [--threads 2] [--seed 0]
+    .venv/bin/python benches/train_targets.py dataset.mcap [--threads 2] [--seed 0]
 
 Targets: rotor-angle RMSE ≤ 1° (wrap-aware), ω error std ≤ 5e-4 pu (thesis: 3.73° and
 1.69e-3 pu, Tables 5.18-5.20), loading and the 90-input table < 2 s, training < 5 minutes on 2

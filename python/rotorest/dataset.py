@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from rotorest import _rotorest
+from rotorest import _rotorest, simulation
 from rotorest._rotorest import DatasetError
 
 if TYPE_CHECKING:
@@ -52,22 +52,19 @@ _DEFAULT_INPUTS = tuple(_rotorest.COLUMNS)
 
 
 @dataclass(frozen=True)
-class Table:
+class Table(simulation.Table):
     """One table of every scenario stacked: rows of scenario ``i`` are
-    ``values[offsets[i]:offsets[i + 1]]`` (float64, C-contiguous, one column per name)."""
+    ``values[offsets[i]:offsets[i + 1]]`` (float64, C-contiguous, one column per name);
+    ``table["time_s"]`` is a column of all of them, as for one simulation's tables."""
 
     name: str
-    columns: list[str]
-    values: np.ndarray
     offsets: np.ndarray
 
     def column(self, name: str) -> np.ndarray:
         """All rows of one column (a strided view, no copy); ``KeyError`` naming the table."""
-        try:
-            k = self.columns.index(name)
-        except ValueError:
-            raise KeyError(f"table '{self.name}' has no column '{name}'") from None
-        return self.values[:, k]
+        if name not in self.columns:
+            raise KeyError(f"table '{self.name}' has no column '{name}'")
+        return self[name]
 
     def scenario(self, index: int) -> np.ndarray:
         """The rows of scenario ``index`` (a view)."""
@@ -258,7 +255,7 @@ class Dataset:
                 )
             if "time_s" not in columns:
                 raise DatasetError(f"{where}: table '{name}' has no time_s column")
-            self._tables[name] = Table(name, columns, values, offsets)
+            self._tables[name] = Table(columns, values, name, offsets)
         self._where = where
         self._alignment: tuple[np.ndarray, np.ndarray] | None = None
 

@@ -251,7 +251,7 @@ def make_net(
 
 
 # ---------------------------------------------------------------------------------------------
-# Data: the dataset helper's API (rotorest.dataset), adapted in one place.
+# Data: rotorest.dataset's API, adapted in one place.
 
 
 def _truth_targets(outputs: Sequence[str]) -> list[str]:

@@ -1,7 +1,8 @@
 //! A positive-sequence phasor load flow of the built-in cases, used to (1) check that their
 //! data reproduce the published steady states and (2) make the first estimates of the
 //! calibration knobs of `mis-reduced` (docs/test-systems.md). It is an estimate, not the
-//! simulator: the EMT engine's own load flow and steady state are what the lead's tests check.
+//! simulator: the EMT engine's own load flow and steady state are checked by
+//! `crates/study/tests/thesis_cases.rs`.
 //!
 //! The solver is verified first against Kundur's Example 13.1/13.2 (a textbook value, not our
 //! code), then applied to `mis-reduced` against Tables 5.9 and 5.10 of the thesis.
