@@ -47,18 +47,23 @@ const DURING: (f64, f64) = (0.13, 0.18);
 
 #[test]
 fn three_phase_fault_is_balanced_and_single_phase_fault_depresses_phase_a() {
-    let v = |out: &Outcome, p: &str| {
-        mean(out, &format!("v_bus2000_{p}_mag_pu"), DURING.0, DURING.1)
-    };
+    let v =
+        |out: &Outcome, p: &str| mean(out, &format!("v_bus2000_{p}_mag_pu"), DURING.0, DURING.1);
     let three = run(cases::FaultKind::ThreePhase, "self");
     let (a, b, c) = (v(&three, "a"), v(&three, "b"), v(&three, "c"));
-    assert!(a < 0.7, "a three-phase fault near BUS 2000 depresses it: {a}");
+    assert!(
+        a < 0.7,
+        "a three-phase fault near BUS 2000 depresses it: {a}"
+    );
     assert!((a - b).abs() < 0.01 && (a - c).abs() < 0.01, "{a} {b} {c}");
 
     let single = run(cases::FaultKind::SinglePhase, "self");
     let (a, b, c) = (v(&single, "a"), v(&single, "b"), v(&single, "c"));
     assert!(a < 0.7, "phase a depressed: {a}");
-    assert!(b > a + 0.2 && c > a + 0.2, "phases b, c much less: {a} {b} {c}");
+    assert!(
+        b > a + 0.2 && c > a + 0.2,
+        "phases b, c much less: {a} {b} {c}"
+    );
     // Before the fault every run is the same balanced steady state.
     let pre = |out: &Outcome, p: &str| mean(out, &format!("v_bus2000_{p}_mag_pu"), 0.0, 0.08);
     assert!((pre(&single, "a") - pre(&three, "a")).abs() < 1e-9);
@@ -76,8 +81,17 @@ fn trip_opens_tl1_for_good_and_reclose_restores_it_after_the_dead_time() {
     let self_cleared = run(cases::FaultKind::ThreePhase, "self");
     let tripped = run(cases::FaultKind::ThreePhase, "trip");
     let reclosed = run(cases::FaultKind::ThreePhase, "reclose");
-    assert!(i(&self_cleared, 0.3, 0.55) > 0.05, "self-clearing keeps TL1 in service");
+    assert!(
+        i(&self_cleared, 0.3, 0.55) > 0.05,
+        "self-clearing keeps TL1 in service"
+    );
     assert!(i(&tripped, 0.3, 1.5) < 1e-3, "TL1 stays open after a trip");
-    assert!(i(&reclosed, 0.3, 0.55) < 1e-3, "TL1 open during the dead time");
-    assert!(i(&reclosed, 0.7, 1.5) > 0.05, "TL1 back in service after reclosing");
+    assert!(
+        i(&reclosed, 0.3, 0.55) < 1e-3,
+        "TL1 open during the dead time"
+    );
+    assert!(
+        i(&reclosed, 0.7, 1.5) > 0.05,
+        "TL1 back in service after reclosing"
+    );
 }

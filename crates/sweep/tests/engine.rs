@@ -520,7 +520,10 @@ fn full_disk_at_the_final_write_keeps_the_journal_and_resumes() {
         "{msg}"
     );
     assert!(!out.exists(), "no dataset file after a failed write");
-    assert!(dir.path().join("full.mcap.journal").exists(), "journal kept");
+    assert!(
+        dir.path().join("full.mcap.journal").exists(),
+        "journal kept"
+    );
 
     let _ = std::fs::remove_file(&tmp);
     let resume = SweepOptions {
@@ -530,5 +533,8 @@ fn full_disk_at_the_final_write_keeps_the_journal_and_resumes() {
     };
     let s = run(&small_grid(), &SyntheticRunner::new(), &out, &resume);
     assert_eq!(s.resumed, 240);
-    assert!(std::fs::read(&out).unwrap() == whole, "resumed file differs");
+    assert!(
+        std::fs::read(&out).unwrap() == whole,
+        "resumed file differs"
+    );
 }
