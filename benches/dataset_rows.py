@@ -27,18 +27,10 @@ import time
 from pathlib import Path
 
 import numpy as np
+from timing import timed  # benches/timing.py, beside this script
 
 from rotorest import _rotorest
 from rotorest.dataset import Dataset
-
-
-def timed(fn, repeats: int) -> tuple[float, float, object]:
-    times, out = [], None
-    for _ in range(repeats):
-        t = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t)
-    return min(times), statistics.median(times), out
 
 
 def mcap_package_raw(path: Path) -> dict:

@@ -12,12 +12,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
 import struct
-import time
 
 import numpy as np
 from mcap.reader import make_reader
+from timing import timed  # benches/timing.py, beside this script
 
 from rotorest import _rotorest
 
@@ -36,15 +35,6 @@ def with_mcap_package(path: str) -> dict[str, np.ndarray]:
                 parts.setdefault(t["name"], []).append(a.T)
                 off += 8 * n
     return {name: np.ascontiguousarray(np.concatenate(a)) for name, a in parts.items()}
-
-
-def timed(fn, repeats: int) -> tuple[float, float, object]:
-    times, out = [], None
-    for _ in range(repeats):
-        t = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t)
-    return min(times), statistics.median(times), out
 
 
 def main() -> None:
