@@ -871,19 +871,46 @@ pub fn build(case: &Case, plan: &Plan<'_>, options: BuildOptions) -> Result<Syst
                 .branch_elements
                 .get(&c.branch)
                 .ok_or_else(|| unsupported(case, &c.branch, "PMU branch not built"))?;
-            // The far-end section of a split line serves measurements at its `to` bus.
-            let element = match (
-                case.branch(&c.branch),
-                ids.branch_elements.get(&format!("{}/to", c.branch)),
-            ) {
-                (Some(cases::Branch::Line(l)), Some((last, _))) if l.to_bus == c.at_bus => *last,
-                _ => *element,
+            // A line with a breaker at the PMU's end is measured through that breaker, where a
+            // current transformer sits: a fault on the line side of the breaker then shows in
+            // the measured current (the sum of a bus's outflows stays the plant's output, by
+            // Kirchhoff's current law, even during the fault).
+            let breaker = match case.branch(&c.branch) {
+                Some(cases::Branch::Line(l)) => {
+                    let end = if l.from_bus == c.at_bus {
+                        LineEnd::From
+                    } else {
+                        LineEnd::To
+                    };
+                    case.breakers_of(&l.name)
+                        .find(|b| b.end == end)
+                        .and_then(|b| ids.breakers.get(&b.name))
+                }
+                _ => None,
             };
-            let node = at
-                .get(&c.at_bus)
-                .copied()
-                .ok_or_else(|| unsupported(case, &c.branch, "PMU bus is not a branch end"))?;
-            let probes = sim.probe_terminal_current(element, node).map_err(sim_err)?;
+            let probes = if let Some(b) = breaker {
+                let bus = *bus_ids
+                    .get(&c.at_bus)
+                    .ok_or_else(|| unsupported(case, &c.branch, "PMU bus not built"))?;
+                sim.probe_terminal_current(b.element(), bus)
+                    .map_err(sim_err)?
+            } else {
+                // The far-end section of a split line serves measurements at its `to` bus.
+                let element = match (
+                    case.branch(&c.branch),
+                    ids.branch_elements.get(&format!("{}/to", c.branch)),
+                ) {
+                    (Some(cases::Branch::Line(l)), Some((last, _))) if l.to_bus == c.at_bus => {
+                        *last
+                    }
+                    _ => *element,
+                };
+                let node = at
+                    .get(&c.at_bus)
+                    .copied()
+                    .ok_or_else(|| unsupported(case, &c.branch, "PMU bus is not a branch end"))?;
+                sim.probe_terminal_current(element, node).map_err(sim_err)?
+            };
             let kb = bus_index[c.at_bus.as_str()];
             pmu_points.push(PmuPoint {
                 signal: current_signal_name(case, &c.branch, &c.at_bus),

@@ -5,7 +5,10 @@
 //!   b and c (symmetrical components: the faulted phase carries the sum of the sequence
 //!   voltages' drop; Grainger & Stevenson, Power System Analysis, ch. 12);
 //! - tripping the faulted line leaves its current at zero; reclosing it after the dead time
-//!   (0.4 s, docs/test-systems.md) brings it back; self-clearing never interrupts it.
+//!   (0.4 s, docs/test-systems.md) brings it back; self-clearing never interrupts it;
+//! - the four currents measured at BUS 2000 sum to the plant's output (Kirchhoff), so the
+//!   classical model's EMF behind the plant's transient reactance (eq. 1.1 of the thesis) follows
+//!   the rotor through a fault on the line side of TL1's breaker as well as before it.
 
 use study::{Outcome, RunOptions, Scenario};
 
@@ -94,4 +97,63 @@ fn trip_opens_tl1_for_good_and_reclose_restores_it_after_the_dead_time() {
         i(&reclosed, 0.7, 1.5) > 0.05,
         "TL1 back in service after reclosing"
     );
+}
+
+/// Positive-sequence phasor (pu) of PMU signal `signal` at report `k`.
+fn positive_sequence(out: &Outcome, signal: &str, k: usize) -> faer::c64 {
+    let ph = &out.phasors;
+    let a = faer::c64::from_polar(1.0, 2.0 * std::f64::consts::PI / 3.0);
+    let mut sum = faer::c64::new(0.0, 0.0);
+    let mut rot = faer::c64::new(1.0, 0.0);
+    for p in ["a", "b", "c"] {
+        let col = |q: &str| {
+            let name = format!("{signal}_{p}_{q}");
+            let c = ph.columns.iter().position(|c| *c == name).expect(&name);
+            ph.values[c][k]
+        };
+        sum += rot * faer::c64::from_polar(col("mag_pu"), col("ang_rad"));
+        rot *= a;
+    }
+    sum / 3.0
+}
+
+#[test]
+fn classical_emf_from_the_bus_2000_currents_follows_the_rotor_through_a_line_fault() {
+    // Eq. 1.1 of the thesis (the classical model, Kundur §13.1 / Anderson & Fouad ch. 2): the EMF
+    // behind the plant's transient reactance keeps its angle to the rotor while the flux
+    // linkages hold, through the fault. X' is five 210 MVA units' X'd = 0.24 plus five 150 MVA
+    // transformers' 0.1 in parallel, on 100 MVA (docs/test-systems.md). If the current of the
+    // faulted line were taken on the line side of the fault, the sum would be the grid's fault
+    // contribution instead, and the EMF would point ~150° away.
+    let x_pu = 0.24 * 100.0 / 210.0 / 5.0 + 0.1 * 100.0 / 150.0 / 5.0;
+    let out = run(cases::FaultKind::ThreePhase, "self");
+    let gap_deg = |k: usize| {
+        let v = positive_sequence(&out, "v_bus2000", k);
+        let i: faer::c64 = ["i_tl1", "i_tl2", "i_tl3", "i_load"]
+            .iter()
+            .map(|s| positive_sequence(&out, s, k))
+            .sum();
+        let emf = v + faer::c64::new(0.0, x_pu) * i;
+        let d = emf.arg() - out.truth.delta_coi_rad[k];
+        d.sin().atan2(d.cos()).to_degrees()
+    };
+    let t = &out.phasors.t_s;
+    assert_eq!(
+        t, &out.truth.t_s,
+        "PMU reports and truth share their instants"
+    );
+    let pick = |t0: f64, t1: f64| (0..t.len()).filter(move |&k| (t0..=t1).contains(&t[k]));
+    let before: Vec<f64> = pick(0.0, 0.08).map(gap_deg).collect();
+    let offset = before.iter().sum::<f64>() / before.len() as f64;
+    for k in pick(DURING.0, DURING.1) {
+        let drift = gap_deg(k) - offset;
+        // The units are salient-pole (X'q = Xq ≠ X'd): E' behind X'd turns against the q axis
+        // when the current swings from active to reactive, by several degrees (4° in this run).
+        assert!(
+            drift.abs() < 10.0,
+            "at t = {:.3} s the classical EMF drifted {drift:.1}° from the rotor (pre-fault \
+             offset {offset:.1}°)",
+            t[k]
+        );
+    }
 }
