@@ -1,8 +1,9 @@
 """The training targets of issue 7 on the default sweep: trains the 60-10-10 sin δ, cos δ and ω
-nets on the learning split and prints the test-split figures beside the thesis's and the
-classical baseline's, with the wall times of loading + table building and of training.
+nets (experiment ``thesis-60-10-10``, two at once by default) on the learning split and prints
+the test-split figures beside the thesis's and the classical baseline's, with the wall times of
+loading + table building and of training.
 
-    .venv/bin/python benches/train_targets.py dataset.mcap [--threads 2] [--seed 0]
+    .venv/bin/python benches/train_targets.py dataset.mcap [--jobs 2] [--seed 0]
 
 Targets: rotor-angle RMSE ≤ 1° (wrap-aware), ω error std ≤ 5e-4 pu (thesis: 3.73° and
 1.69e-3 pu, Tables 5.18-5.20), loading and the 90-input table < 2 s, training < 5 minutes on 2
@@ -28,6 +29,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("dataset", help="the default sweep's MCAP (rotorgen sweep)")
     parser.add_argument("--threads", type=int, default=1, help="torch threads per net")
+    parser.add_argument("--jobs", type=int, default=2, help="nets trained at once (processes)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--optimizer", default=None, help="override the experiments' optimizer")
     parser.add_argument("--max-epochs", type=int, default=None, help="cap the training epochs")
@@ -48,22 +50,21 @@ def main() -> None:
         device="cpu",
         optimizer=args.optimizer,
         max_epochs=args.max_epochs,
+        jobs=args.jobs,
     )
-    runs = {}
-    for name in ("sincos-60-10-10", "omega-60-10-10"):
-        runs[name] = experiments.run(ds, experiments.get(name), None, options)
-    train_s = sum(net["fit"]["seconds"] for r in runs.values() for net in r["nets"].values())
-    for r in runs.values():
-        for n, net in r["nets"].items():
-            fit = net["fit"]
-            print(
-                f"  {n}: {fit['optimizer']} {fit['epochs']} epochs ({fit['stop_reason']}), "
-                f"best epoch {fit['best_epoch']}, {fit['seconds']:.1f} s"
-            )
-    delta = runs["sincos-60-10-10"]["quantities"]["delta_deg"]["test"]
-    omega = runs["omega-60-10-10"]["quantities"]["omega_pu"]["test"]
-    base = runs["sincos-60-10-10"]["baseline"]["test"]
-    rows = runs["sincos-60-10-10"]["rows"]
+    t2 = time.perf_counter()
+    run = experiments.run(ds, experiments.get("thesis-60-10-10"), None, options)
+    train_s = time.perf_counter() - t2
+    for n, net in run["nets"].items():
+        fit = net["fit"]
+        print(
+            f"  {n}: {fit['optimizer']} {fit['epochs']} epochs ({fit['stop_reason']}), "
+            f"best epoch {fit['best_epoch']}, {fit['seconds']:.1f} s"
+        )
+    delta = run["quantities"]["delta_deg"]["test"]
+    omega = run["quantities"]["omega_pu"]["test"]
+    base = run["baseline"]["test"]
+    rows = run["rows"]
     print(f"rows: train {rows['train']}, validation {rows['val']}, test {rows['test']}")
     print()
     print(f"{'test split':28} {'ours':>10} {'target':>10} {'thesis':>10} {'classical':>10}")
@@ -77,7 +78,10 @@ def main() -> None:
     )
     print(f"{'rotor angle error min/max':28} {delta['min']:.1f} / {delta['max']:.1f} deg")
     print(f"{'omega error min/max':28} {omega['min']:.2e} / {omega['max']:.2e} pu")
-    print(f"training wall time (3 nets): {train_s:.1f} s (target < 300 s)")
+    print(
+        f"training wall time (3 nets, {args.jobs} at once, with tables and evaluation): "
+        f"{train_s:.1f} s (target < 300 s)"
+    )
     print(
         f"load average: {' '.join(f'{v:.1f}' for v in os.getloadavg())} on {os.cpu_count()} cores"
     )

@@ -164,6 +164,14 @@ _BASE: list[Experiment] = [
         )
     ),
     Experiment(
+        "thesis-60-10-10",
+        "sin δ, cos δ (Table 5.19) and ω (Table 5.20) 60-10-10 nets together, as the estimator "
+        "of issue 7's targets runs them",
+        (*_SINCOS_10, NetSpec("omega", ("omega_pu",), (10, 10))),
+        thesis_tables=("5.19", "5.20"),
+        thesis={"delta_deg.test.std": 3.73, "omega_pu.test.std": 1.69e-3},
+    ),
+    Experiment(
         "ahead-60-8-8-60-15-5",
         "δ (sin, cos; 60-8-8) and ω (60-15-5) one cycle ahead",
         (
@@ -460,6 +468,62 @@ class RunOptions:
     device: str | None = None
     optimizer: str | None = None
     max_epochs: int | None = None
+    jobs: int = 1
+    """Nets of one experiment trained at once, each in its own process (one core each)."""
+
+
+@dataclass
+class _FitJob:
+    """One net to train: everything a worker process needs, picklable."""
+
+    spec: NetSpec
+    inputs: list[str]
+    train: SimpleNamespace
+    val: SimpleNamespace
+    optimizer: str
+    max_epochs: int
+    patience: int
+    seed: int
+    device: str | None
+    threads: int | None
+
+
+def _fit_one(job: _FitJob) -> tuple[Any, Any]:
+    from rotorest.train import fit
+
+    net = make_net(job.inputs, job.spec.outputs, job.spec.hidden)
+    result = fit(
+        net,
+        job.train,
+        job.val,
+        optimizer=job.optimizer,
+        max_epochs=job.max_epochs,
+        patience=job.patience,
+        seed=job.seed,
+        device=job.device,
+        threads=job.threads,
+    )
+    return net, result
+
+
+def _fit_all(jobs: list[_FitJob], workers: int) -> list[tuple[Any, Any]]:
+    """Trains the nets, in ``workers`` processes when that is more than one. A net trained in a
+    worker is the same, bit for bit, as one trained here: each fixes its own seed and thread
+    count. Workers are spawned, not forked: a forked copy of a process whose torch thread pool
+    is already running can deadlock."""
+    if workers < 1:
+        raise ValueError(f"jobs must be >= 1, got {workers}")
+    if workers == 1 or len(jobs) < 2:
+        return [_fit_one(j) for j in jobs]
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor
+
+    # Longest first (more hidden units, more work) so the last net does not start alone.
+    order = sorted(range(len(jobs)), key=lambda k: -sum(jobs[k].spec.hidden))
+    ctx = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=min(workers, len(jobs)), mp_context=ctx) as pool:
+        futures = {k: pool.submit(_fit_one, jobs[k]) for k in order}
+        return [futures[k].result() for k in range(len(jobs))]
 
 
 def run(
@@ -474,7 +538,7 @@ def run(
         return run_chapter4(ds, e, out_dir, options, log)
     import torch
 
-    from rotorest.train import fit, predict
+    from rotorest.train import predict
 
     opt = options or RunOptions()
     say = log or (lambda _msg: None)
@@ -493,12 +557,12 @@ def run(
     net_info: dict[str, Any] = {}
     estimates: dict[str, dict[str, np.ndarray]] = {"learn": {}, "test": {}}
     scaled: dict[str, dict[str, float]] = {"learn": {}, "test": {}}
-    for spec in e.nets:
-        net = make_net(tables["train"].input_names, spec.outputs, spec.hidden)
-        result = fit(
-            net,
-            _columns(tables["train"], spec.outputs),
-            _columns(tables["val"], spec.outputs),
+    jobs = [
+        _FitJob(
+            spec=spec,
+            inputs=list(tables["train"].input_names),
+            train=_columns(tables["train"], spec.outputs),
+            val=_columns(tables["val"], spec.outputs),
             optimizer=opt.optimizer or e.optimizer,
             max_epochs=opt.max_epochs or e.max_epochs,
             patience=e.patience,
@@ -506,6 +570,9 @@ def run(
             device=opt.device,
             threads=opt.threads,
         )
+        for spec in e.nets
+    ]
+    for spec, (net, result) in zip(e.nets, _fit_all(jobs, opt.jobs), strict=True):
         say(
             f"{e.name}/{spec.name}: {result.stop_reason} after {result.epochs} epochs, "
             f"val MSE {result.best_val_mse:.3e}, {result.seconds:.1f} s"

@@ -410,6 +410,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser.add_argument("--device", default=None, help="cpu or cuda (default: cuda if present)")
     parser.add_argument("--optimizer", choices=OPTIMIZERS, default=None)
     parser.add_argument("--max-epochs", type=int, default=None)
+    parser.add_argument(
+        "--jobs", type=int, default=1, help="nets of an experiment trained at once (processes)"
+    )
     parser.add_argument("--quiet", action="store_true")
     args = parser.parse_args(argv)
 
@@ -427,6 +430,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         device=args.device,
         optimizer=args.optimizer,
         max_epochs=args.max_epochs,
+        jobs=args.jobs,
     )
     say = (lambda _m: None) if args.quiet else (lambda m: print(m, file=sys.stderr, flush=True))
     summary = {}

@@ -215,6 +215,22 @@ def test_short_training_beats_the_classical_baseline(trained):
     )
 
 
+def test_nets_trained_in_parallel_processes_equal_those_trained_in_turn(small_sweep):
+    # Determinism (the brief): each net fixes its own seed and thread count, so where it trains
+    # must not change a bit of it; equal histories and test metrics mean equal weights.
+    _, ds = small_sweep
+    e = experiments.get("sincos-60-10-10")
+    runs = [
+        experiments.run(ds, e, None, experiments.RunOptions(max_epochs=2, jobs=jobs))
+        for jobs in (1, 2)
+    ]
+    for name in ("sin_delta", "cos_delta"):
+        assert runs[0]["nets"][name]["fit"]["history"] == runs[1]["nets"][name]["fit"]["history"]
+    assert runs[0]["quantities"] == runs[1]["quantities"]
+    with pytest.raises(ValueError, match="jobs must be >= 1"):
+        experiments.run(ds, e, None, experiments.RunOptions(max_epochs=1, jobs=0))
+
+
 def test_export_reloads_in_rust_with_pytorch_outputs(trained, small_sweep):
     # Reference: PyTorch's own forward pass; mlp-infer must reproduce it to the 1e-5
     # (float32 file, float32 Rust arithmetic against float64 PyTorch).
