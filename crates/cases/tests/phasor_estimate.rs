@@ -470,8 +470,8 @@ fn mis_reduced_equal_area_cct_of_the_base_case_is_just_below_the_thesis_value() 
     // so cos δc = (π − 2δ0)·sin δ0 − cos δ0 and tc = sqrt(4H(δc − δ0)/(ω0·Pm)). Classical units
     // (E' behind X'd) against BUS 2048 as an infinite bus; Pmax = P0 / sin δ0. The thesis's
     // detailed model with its fast exciter gives 0.30 s (Table 5.11); the classical estimate,
-    // without AVR and governor support, must lie a little below it: this is the argument for the
-    // 250 MVA unit base (docs/test-systems.md).
+    // without AVR and governor support, must lie a little below it (0.253 s at the 210 MVA
+    // unit base of docs/test-systems.md, whose EMT bisection gives 0.305 s).
     let case = builtin::case("mis-reduced").unwrap();
     let sol = solve(&case, "100", "base");
     let data = &case.machine_data["mis-unit"];
