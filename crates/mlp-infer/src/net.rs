@@ -60,6 +60,12 @@ fn runs_of(index: &[u16], runs: &mut [Run]) -> usize {
 
 /// Inputs gathered from the window by runs and scaled to [−1, 1] on the way:
 /// `(x − min)·gain − 1`.
+///
+/// Each run is scaled four inputs at a time; a run whose length is not a multiple of four ends
+/// with one block over its last four inputs, overlapping the block before it. The overlap writes
+/// the same values again (the destination is computed from the window, never read back), so no
+/// run pays for a scalar tail: the thesis layout's two runs of 30 are 2 × 8 blocks (5 % faster
+/// three-net push than eight-wide blocks and a scalar remainder of six per run).
 #[inline(always)]
 fn gather<T: Real>(window: &[T], runs: &[Run], lo: &[T], gain: &[T], x: &mut [T]) {
     for r in runs {
@@ -72,11 +78,41 @@ fn gather<T: Real>(window: &[T], runs: &[Run], lo: &[T], gain: &[T], x: &mut [T]
             lo.get(dst..dst + len),
             gain.get(dst..dst + len),
         ) {
-            for (((t, &f), &lo), &gain) in to.iter_mut().zip(from).zip(lo).zip(gain) {
-                *t = (f - lo) * gain - T::ONE;
+            if len < 4 {
+                for (((t, &f), &lo), &gain) in to.iter_mut().zip(from).zip(lo).zip(gain) {
+                    *t = scale(f, lo, gain);
+                }
+                continue;
+            }
+            let (t4, _) = to.as_chunks_mut::<4>();
+            let blocks = t4
+                .iter_mut()
+                .zip(from.as_chunks::<4>().0)
+                .zip(lo.as_chunks::<4>().0)
+                .zip(gain.as_chunks::<4>().0);
+            for (((t, f), lo), gain) in blocks {
+                T::scale4(t, f, lo, gain);
+            }
+            let last = len - 4;
+            if last % 4 != 0 {
+                let block = |s: &[T]| -> Option<[T; 4]> { s.get(last..)?.try_into().ok() };
+                if let (Some(f), Some(l), Some(g), Some(t)) = (
+                    block(from),
+                    block(lo),
+                    block(gain),
+                    to.get_mut(last..)
+                        .and_then(|t| <&mut [T; 4]>::try_from(t).ok()),
+                ) {
+                    T::scale4(t, &f, &l, &g);
+                }
             }
         }
     }
+}
+
+#[inline(always)]
+fn scale<T: Real>(f: T, lo: T, gain: T) -> T {
+    (f - lo) * gain - T::ONE
 }
 
 /// Flat window index of a tap.
@@ -502,5 +538,36 @@ mod tests {
         }
         assert_eq!(rebuilt, scrambled);
         assert_eq!(n, 5);
+    }
+
+    #[test]
+    fn gather_gives_the_bits_of_scaling_each_input_alone() {
+        // Reference: docs/model-format.md, input i is (window[lag·30 + column] − min)·gain − 1,
+        // computed here one input at a time in the same f32 operations, so the bound is exact
+        // equality. Runs of every length 1..=13 (blocks of four, an overlapping last block, and
+        // runs shorter than a block), in the thesis layout and scrambled.
+        let window: std::vec::Vec<f32> = (0..90).map(|k| 0.37 * k as f32 - 3.1).collect();
+        let mut layouts: std::vec::Vec<std::vec::Vec<u16>> = (1..=13u16)
+            .map(|len| (0..len).chain(40..40 + len).collect())
+            .collect();
+        layouts.push((0..60).map(|i| if i < 30 { i } else { 30 + i }).collect());
+        layouts.push(std::vec![5, 6, 7, 0, 1, 89, 2, 3, 3, 4, 60, 61, 62, 63, 64]);
+        for index in &layouts {
+            let n = index.len();
+            let lo: std::vec::Vec<f32> = (0..n).map(|i| -2.0 + 0.1 * i as f32).collect();
+            let gain: std::vec::Vec<f32> = (0..n).map(|i| 0.5 + 0.03 * i as f32).collect();
+            let mut runs = [Run::default(); 64];
+            let k = runs_of(index, &mut runs);
+            let mut x = std::vec![f32::NAN; n];
+            gather(&window, &runs[..k], &lo, &gain, &mut x);
+            for (i, &at) in index.iter().enumerate() {
+                let want = (window[usize::from(at)] - lo[i]) * gain[i] - 1.0;
+                assert_eq!(
+                    x[i].to_bits(),
+                    want.to_bits(),
+                    "layout {index:?}, input {i}"
+                );
+            }
+        }
     }
 }

@@ -49,6 +49,9 @@ pub trait Real:
     fn dot(bias: Self, w: &[Self], x: &[Self]) -> Self;
     /// [`tanh`](Self::tanh) of every element of a layer, four lanes at a time for `f32`.
     fn tanh_in_place(v: &mut [Self]);
+    /// `t = (f − lo)·gain − 1` lane by lane (an input scaled to [−1, 1]); one SSE2 register for
+    /// `f32` on x86-64, the same bits everywhere.
+    fn scale4(t: &mut [Self; 4], f: &[Self; 4], lo: &[Self; 4], gain: &[Self; 4]);
 }
 
 impl Real for f32 {
@@ -97,6 +100,10 @@ impl Real for f32 {
     #[inline(always)]
     fn tanh_in_place(v: &mut [Self]) {
         simd::tanh_f32_in_place(v)
+    }
+    #[inline(always)]
+    fn scale4(t: &mut [Self; 4], f: &[Self; 4], lo: &[Self; 4], gain: &[Self; 4]) {
+        simd::scale4_f32(t, f, lo, gain)
     }
 }
 
@@ -148,6 +155,10 @@ impl Real for f64 {
         for y in v {
             *y = libm::tanh(*y);
         }
+    }
+    #[inline(always)]
+    fn scale4(t: &mut [Self; 4], f: &[Self; 4], lo: &[Self; 4], gain: &[Self; 4]) {
+        simd::scale4_portable(t, f, lo, gain)
     }
 }
 

@@ -5,9 +5,9 @@
 //! bits (tests below): a model evaluates identically on every machine and in [`FixedNet`] and
 //! [`BoundedNet`]. The SSE2 form exists because LLVM vectorized the portable dot only two lanes
 //! wide; it cut the three-net and the bounded push by about a quarter each (README, Speed).
-//! Its only `unsafe` is entering `#[target_feature(enable = "sse2")]` functions, which the build
-//! configuration guarantees (see `sse`); loads are `_mm_set_ps` from arrays (`movups`), no raw
-//! pointers.
+//! Its `unsafe` is entering `#[target_feature(enable = "sse2")]` functions, which the build
+//! configuration guarantees (see `sse`), and the `movups` load and store of a four-element array
+//! (`_mm_set_ps` and lane extraction, the safe alternatives, compiled to four scalar moves each).
 //!
 //! [`FixedNet`]: crate::FixedNet
 //! [`BoundedNet`]: crate::BoundedNet
@@ -20,24 +20,52 @@ pub(crate) const LANES: usize = 4;
 
 /// `(((s₀ + s₂) + (s₁ + s₃)) + t₀) + …`: lane `l` sums `w[i]·x[i]` over `i ≡ l (mod 4)` in input
 /// order, lane 0 starting from `bias`; the `n % 4` trailing products `tⱼ` are added one by one
-/// after the lanes. Four independent add chains instead of one, and no remainder to pad (a padded
-/// tail costs a store-to-load round trip through the stack on every row). `w` and `x` have the
-/// same length (callers pass a weight row and its layer input).
+/// after the lanes. Each lane is itself two chains, `eₗ` over the even-numbered blocks of four
+/// inputs (plus the last block when their count is odd) and `oₗ` over the odd-numbered ones,
+/// `sₗ = eₗ + oₗ`: eight independent add chains in two registers, so a 60-input row is eight
+/// dependent adds deep instead of fifteen (the first layers were bound by add latency; this cut
+/// the three-net push by 6 %). No remainder is padded (a padded tail costs a store-to-load round
+/// trip through the stack on every row). `w` and `x` have the same length (callers pass a weight
+/// row and its layer input).
 #[inline(always)]
 pub(crate) fn dot_portable<T: Real>(bias: T, w: &[T], x: &[T]) -> T {
     let (w4, w_rest) = w.as_chunks::<LANES>();
     let (x4, x_rest) = x.as_chunks::<LANES>();
-    let mut acc = [bias, T::ZERO, T::ZERO, T::ZERO];
-    for (a, b) in w4.iter().zip(x4) {
+    let (w8, w4_rest) = w4.as_chunks::<2>();
+    let (x8, x4_rest) = x4.as_chunks::<2>();
+    let mut even = [bias, T::ZERO, T::ZERO, T::ZERO];
+    let mut odd = [T::ZERO; LANES];
+    let mac = |acc: &mut [T; LANES], a: &[T; LANES], b: &[T; LANES]| {
         for ((s, &a), &b) in acc.iter_mut().zip(a).zip(b) {
             *s = *s + a * b;
         }
+    };
+    for ([a0, a1], [b0, b1]) in w8.iter().zip(x8) {
+        mac(&mut even, a0, b0);
+        mac(&mut odd, a1, b1);
     }
+    for (a, b) in w4_rest.iter().zip(x4_rest) {
+        mac(&mut even, a, b);
+    }
+    let acc: [T; LANES] = core::array::from_fn(|l| even[l] + odd[l]);
     let mut total = (acc[0] + acc[2]) + (acc[1] + acc[3]);
     for (&a, &b) in w_rest.iter().zip(x_rest) {
         total = total + a * b;
     }
     total
+}
+
+/// `t = (f − lo)·gain − 1` lane by lane.
+#[inline(always)]
+pub(crate) fn scale4_portable<T: Real>(
+    t: &mut [T; LANES],
+    f: &[T; LANES],
+    lo: &[T; LANES],
+    gain: &[T; LANES],
+) {
+    for k in 0..LANES {
+        t[k] = (f[k] - lo[k]) * gain[k] - T::ONE;
+    }
 }
 
 /// [`crate::tanh_f32`] on every element.
@@ -50,7 +78,7 @@ pub(crate) fn tanh_f32_portable(v: &mut [f32]) {
 }
 
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-pub(crate) use sse::{dot_f32, tanh_f32_in_place};
+pub(crate) use sse::{dot_f32, scale4_f32, tanh_f32_in_place};
 
 #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
 #[inline(always)]
@@ -64,6 +92,17 @@ pub(crate) fn tanh_f32_in_place(v: &mut [f32]) {
     tanh_f32_portable(v)
 }
 
+#[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+#[inline(always)]
+pub(crate) fn scale4_f32(
+    t: &mut [f32; LANES],
+    f: &[f32; LANES],
+    lo: &[f32; LANES],
+    gain: &[f32; LANES],
+) {
+    scale4_portable(t, f, lo, gain)
+}
+
 /// Each kernel is a `#[target_feature(enable = "sse2")]` function (where the intrinsics are safe)
 /// behind an `#[inline(always)]` wrapper. SSE2 is enabled for the whole build on every x86-64
 /// target (the module is compiled only then), so the callee's features are a subset of every
@@ -71,8 +110,9 @@ pub(crate) fn tanh_f32_in_place(v: &mut [f32]) {
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 mod sse {
     use core::arch::x86_64::{
-        __m128, _mm_add_ps, _mm_add_ss, _mm_cvtss_f32, _mm_div_ps, _mm_max_ps, _mm_min_ps,
-        _mm_movehl_ps, _mm_mul_ps, _mm_set_ps, _mm_set_ss, _mm_set1_ps, _mm_shuffle_ps,
+        __m128, _mm_add_ps, _mm_add_ss, _mm_cvtss_f32, _mm_div_ps, _mm_loadu_ps, _mm_max_ps,
+        _mm_min_ps, _mm_movehl_ps, _mm_mul_ps, _mm_set_ss, _mm_set1_ps, _mm_shuffle_ps,
+        _mm_storeu_ps, _mm_sub_ps,
     };
 
     use super::LANES;
@@ -81,18 +121,34 @@ mod sse {
     #[target_feature(enable = "sse2")]
     #[inline]
     fn load(a: &[f32; LANES]) -> __m128 {
-        _mm_set_ps(a[3], a[2], a[1], a[0])
+        // SAFETY: `a` is four readable `f32`s; `movups` has no alignment requirement.
+        unsafe { _mm_loadu_ps(a.as_ptr()) }
     }
 
     #[target_feature(enable = "sse2")]
     #[inline]
-    fn to_array(v: __m128) -> [f32; LANES] {
-        [
-            _mm_cvtss_f32(v),
-            _mm_cvtss_f32(_mm_shuffle_ps::<0b01_01_01_01>(v, v)),
-            _mm_cvtss_f32(_mm_shuffle_ps::<0b10_10_10_10>(v, v)),
-            _mm_cvtss_f32(_mm_shuffle_ps::<0b11_11_11_11>(v, v)),
-        ]
+    fn store(v: __m128, a: &mut [f32; LANES]) {
+        // SAFETY: `a` is four writable `f32`s; `movups` has no alignment requirement.
+        unsafe { _mm_storeu_ps(a.as_mut_ptr(), v) }
+    }
+
+    /// [`super::scale4_portable`] for `f32` in one register.
+    #[inline(always)]
+    pub(crate) fn scale4_f32(
+        t: &mut [f32; LANES],
+        f: &[f32; LANES],
+        lo: &[f32; LANES],
+        gain: &[f32; LANES],
+    ) {
+        // SAFETY: as in `dot_f32`, SSE2 is enabled for the whole build.
+        unsafe { scale4(t, f, lo, gain) }
+    }
+
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn scale4(t: &mut [f32; LANES], f: &[f32; LANES], lo: &[f32; LANES], gain: &[f32; LANES]) {
+        let v = _mm_mul_ps(_mm_sub_ps(load(f), load(lo)), load(gain));
+        store(_mm_sub_ps(v, _mm_set1_ps(1.0)), t);
     }
 
     /// [`super::dot_portable`] for `f32`, the four lanes in one register.
@@ -108,10 +164,18 @@ mod sse {
     fn dot(bias: f32, w: &[f32], x: &[f32]) -> f32 {
         let (w4, w_rest) = w.as_chunks::<LANES>();
         let (x4, x_rest) = x.as_chunks::<LANES>();
-        let mut acc = _mm_set_ss(bias);
-        for (a, b) in w4.iter().zip(x4) {
-            acc = _mm_add_ps(acc, _mm_mul_ps(load(a), load(b)));
+        let (w8, w4_rest) = w4.as_chunks::<2>();
+        let (x8, x4_rest) = x4.as_chunks::<2>();
+        let mut even = _mm_set_ss(bias);
+        let mut odd = _mm_set1_ps(0.0);
+        for ([a0, a1], [b0, b1]) in w8.iter().zip(x8) {
+            even = _mm_add_ps(even, _mm_mul_ps(load(a0), load(b0)));
+            odd = _mm_add_ps(odd, _mm_mul_ps(load(a1), load(b1)));
         }
+        for (a, b) in w4_rest.iter().zip(x4_rest) {
+            even = _mm_add_ps(even, _mm_mul_ps(load(a), load(b)));
+        }
+        let acc = _mm_add_ps(even, odd);
         // Lane 0 starts from the bias; [s0 + s2, s1 + s3, ..] then (s0 + s2) + (s1 + s3).
         let pairs = _mm_add_ps(acc, _mm_movehl_ps(acc, acc));
         let mut total = _mm_cvtss_f32(_mm_add_ss(
@@ -160,7 +224,7 @@ mod sse {
     fn tanh_layer(v: &mut [f32]) {
         let (chunks, rest) = v.as_chunks_mut::<4>();
         for c in chunks {
-            *c = to_array(tanh4(load(c)));
+            store(tanh4(load(c)), c);
         }
         for y in rest {
             *y = crate::real::tanh_f32(*y);
