@@ -20,6 +20,54 @@ pub trait Net<T: Real> {
     /// Runs the net on `window`, the last reports newest first and flattened (the report `lag`
     /// ago is `window[lag * 30..][..30]`), writing each output into `out[OutputId::index()]`.
     fn evaluate(&self, window: &[T], out: &mut [T; OutputId::COUNT]);
+
+    /// The per-tap `(min, gain)` input scaling, for [`NetSet`](crate::NetSet) to tell whether
+    /// two nets read the same scaled inputs. Empty when the net cannot share them.
+    #[doc(hidden)]
+    fn input_scaling(&self) -> (&[T], &[T]) {
+        (&[], &[])
+    }
+    /// Marks this net as reading exactly the scaled inputs of the set's first net (same taps,
+    /// same scaling bits), so the set gathers them once. Ignored by nets that cannot share.
+    #[doc(hidden)]
+    fn set_shared_inputs(&mut self, _shared: bool) {}
+    #[doc(hidden)]
+    fn shared_inputs(&self) -> bool {
+        false
+    }
+    /// [`evaluate`](Self::evaluate), then `then(x, out)` with the scaled inputs `x` it built
+    /// (one per tap; empty if it keeps none).
+    #[doc(hidden)]
+    #[inline(always)]
+    fn evaluate_then<F: FnOnce(&[T], &mut [T; OutputId::COUNT])>(
+        &self,
+        window: &[T],
+        out: &mut [T; OutputId::COUNT],
+        then: F,
+    ) {
+        self.evaluate(window, out);
+        then(&[], out);
+    }
+    /// Runs the net on inputs `x` already gathered and scaled by a net it shares them with;
+    /// from `window` instead if `x` is not one value per tap.
+    #[doc(hidden)]
+    #[inline(always)]
+    fn evaluate_scaled(&self, _x: &[T], window: &[T], out: &mut [T; OutputId::COUNT]) {
+        self.evaluate(window, out);
+    }
+}
+
+/// Whether `b` reads the same scaled inputs as `a`: same taps in the same order and the same
+/// scaling, bit for bit (so sharing `a`'s gathered inputs changes no output bit).
+pub(crate) fn same_inputs<T: Real, A: Net<T>, B: Net<T>>(a: &A, b: &B) -> bool {
+    let ((a_min, a_gain), (b_min, b_gain)) = (a.input_scaling(), b.input_scaling());
+    let bits = |x: &[T], y: &[T]| {
+        x.len() == y.len()
+            && x.iter()
+                .zip(y)
+                .all(|(p, q)| p.to_f64().to_bits() == q.to_f64().to_bits())
+    };
+    !a_min.is_empty() && a.taps() == b.taps() && bits(a_min, b_min) && bits(a_gain, b_gain)
 }
 
 const PLACEHOLDER: OutputId = OutputId {
@@ -263,6 +311,8 @@ pub struct FixedNet<T, const IN: usize, const OUT: usize, L> {
     outputs: [OutputId; OUT],
     out_min: [T; OUT],
     out_half: [T; OUT],
+    /// Reads the scaled inputs of its set's first net (see [`Net::set_shared_inputs`]).
+    shared: bool,
 }
 
 /// The thesis's nets: `IN` inputs, two tanh hidden layers, `OUT` linear outputs
@@ -317,10 +367,12 @@ impl<T: Real, const IN: usize, const OUT: usize, L: Layers<T, IN, OUT>> Net<T>
             outputs: [PLACEHOLDER; OUT],
             out_min: [T::ZERO; OUT],
             out_half: [T::ZERO; OUT],
+            shared: false,
         }
     }
 
     fn load(&mut self, file: &SafeTensors<'_>, name: &str, depth: usize) -> Result<(), LoadError> {
+        self.shared = false;
         load_net(self, file, name, depth)?;
         let index: [u16; IN] = core::array::from_fn(|i| flat_index(self.taps[i]));
         self.n_runs = runs_of(&index, &mut self.runs);
@@ -337,6 +389,28 @@ impl<T: Real, const IN: usize, const OUT: usize, L: Layers<T, IN, OUT>> Net<T>
 
     #[inline(always)]
     fn evaluate(&self, window: &[T], out: &mut [T; OutputId::COUNT]) {
+        self.evaluate_then(window, out, |_, _| {});
+    }
+
+    fn input_scaling(&self) -> (&[T], &[T]) {
+        (&self.in_min, &self.in_gain)
+    }
+
+    fn set_shared_inputs(&mut self, shared: bool) {
+        self.shared = shared;
+    }
+
+    fn shared_inputs(&self) -> bool {
+        self.shared
+    }
+
+    #[inline(always)]
+    fn evaluate_then<F: FnOnce(&[T], &mut [T; OutputId::COUNT])>(
+        &self,
+        window: &[T],
+        out: &mut [T; OutputId::COUNT],
+        then: F,
+    ) {
         let mut x = [T::ZERO; IN];
         gather(
             window,
@@ -345,7 +419,24 @@ impl<T: Real, const IN: usize, const OUT: usize, L: Layers<T, IN, OUT>> Net<T>
             &self.in_gain,
             &mut x,
         );
-        let y = self.layers.forward(&x);
+        self.forward(&x, out);
+        then(&x, out);
+    }
+
+    #[inline(always)]
+    fn evaluate_scaled(&self, x: &[T], window: &[T], out: &mut [T; OutputId::COUNT]) {
+        match <&[T; IN]>::try_from(x) {
+            Ok(x) => self.forward(x, out),
+            Err(_) => self.evaluate(window, out),
+        }
+    }
+}
+
+impl<T: Real, const IN: usize, const OUT: usize, L: Layers<T, IN, OUT>> FixedNet<T, IN, OUT, L> {
+    /// The layers and the output scaling, on scaled inputs.
+    #[inline(always)]
+    fn forward(&self, x: &[T; IN], out: &mut [T; OutputId::COUNT]) {
+        let y = self.layers.forward(x);
         for (((&ys, id), &lo), &half) in y
             .iter()
             .zip(&self.outputs)

@@ -5,7 +5,7 @@ use crate::columns::{OutputId, Tap};
 use crate::error::LoadError;
 use crate::header::SafeTensors;
 use crate::load::check_net_name;
-use crate::net::{BoundedNet, Net};
+use crate::net::{BoundedNet, Net, same_inputs};
 use crate::real::Real;
 
 /// Metadata key listing the nets.
@@ -27,10 +27,10 @@ fn count_names(names: &str) -> usize {
 }
 
 macro_rules! tuple_net_set {
-    ($n:expr; $($name:ident $idx:tt),+) => {
-        impl<T: Real, $($name: Net<T>),+> NetSet<T> for ($($name,)+) {
+    ($n:expr; $first:ident 0 $(, $name:ident $idx:tt)*) => {
+        impl<T: Real, $first: Net<T> $(, $name: Net<T>)*> NetSet<T> for ($first, $($name,)*) {
             fn empty() -> Self {
-                ($($name::empty(),)+)
+                ($first::empty(), $($name::empty(),)*)
             }
             fn load(
                 &mut self,
@@ -43,22 +43,42 @@ macro_rules! tuple_net_set {
                     return Err(LoadError::NetCount { expected: $n, found });
                 }
                 let mut it = names.split(',');
+                let name = it.next().unwrap_or("");
+                check_net_name(NETS_KEY, 0, name)?;
+                self.0.load(file, name, depth)?;
                 $(
                     let name = it.next().unwrap_or("");
                     check_net_name(NETS_KEY, $idx, name)?;
                     self.$idx.load(file, name, depth)?;
-                )+
+                    let shared = same_inputs(&self.0, &self.$idx);
+                    self.$idx.set_shared_inputs(shared);
+                )*
                 Ok(())
             }
             fn for_each_tap(&self, f: &mut dyn FnMut(Tap)) {
-                $( self.$idx.taps().iter().for_each(|&t| f(t)); )+
+                self.0.taps().iter().for_each(|&t| f(t));
+                $( self.$idx.taps().iter().for_each(|&t| f(t)); )*
             }
             fn for_each_output(&self, f: &mut dyn FnMut(OutputId)) {
-                $( self.$idx.outputs().iter().for_each(|&o| f(o)); )+
+                self.0.outputs().iter().for_each(|&o| f(o));
+                $( self.$idx.outputs().iter().for_each(|&o| f(o)); )*
             }
+            /// The first net gathers and scales its inputs; every later net with the same taps
+            /// and scaling (the usual case: nets trained on the same columns of the same
+            /// dataset) runs on those instead of gathering its own, which was a sixth of the
+            /// three-net push.
             #[inline(always)]
+            #[allow(unused_variables)]
             fn evaluate(&self, window: &[T], out: &mut [T; OutputId::COUNT]) {
-                $( self.$idx.evaluate(window, out); )+
+                self.0.evaluate_then(window, out, |x, out| {
+                    $(
+                        if self.$idx.shared_inputs() {
+                            self.$idx.evaluate_scaled(x, window, out);
+                        } else {
+                            self.$idx.evaluate(window, out);
+                        }
+                    )*
+                });
             }
         }
     };
