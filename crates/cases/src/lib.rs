@@ -21,6 +21,7 @@ pub mod builtin;
 mod dynamics;
 mod error;
 mod network;
+mod open;
 mod parse;
 mod plan;
 mod scenario;
@@ -38,6 +39,7 @@ pub use error::CaseError;
 pub use network::{
     Bus, BusType, Line, Load, LoadElements, LoadModel, SequenceData, Source, Transformer,
 };
+pub use open::{OpenError, open};
 pub use plan::{Action, Event, FaultPlan, MIN_STEPS_PER_CYCLE, Plan, Request};
 pub use scenario::{
     Breaker, Clearing, ClearingAction, CurrentMeasurement, FaultKind, FaultLocation, FaultSettings,

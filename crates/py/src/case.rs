@@ -1,7 +1,7 @@
 //! The built-in cases (`rotorest.cases`, `rotorest.case_toml`) and the rule every call taking a
 //! `case` argument follows, the CLI's `--case`: a built-in name, or else a path to a case TOML.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -17,25 +17,10 @@ pub fn load(case: &Bound<'_, PyAny>) -> PyResult<cases::Case> {
     let name: PathBuf = case
         .extract()
         .map_err(|_| PyValueError::new_err("case must be a built-in case name or a path"))?;
-    let text = name.to_string_lossy();
-    if cases::builtin::source(&text).is_some() {
-        return cases::builtin::case(&text).map_err(|e| case_error(&e));
-    }
-    load_path(&name)
-}
-
-fn load_path(path: &Path) -> PyResult<cases::Case> {
-    if !path.exists() {
-        let valid: Vec<_> = cases::builtin::names().collect();
-        return Err(PyValueError::new_err(format!(
-            "unknown case '{}': not a built-in case (valid: {}) and no such file",
-            path.display(),
-            valid.join(", ")
-        )));
-    }
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| os_error(e.kind(), format!("reading '{}': {e}", path.display())))?;
-    cases::Case::parse(&text, &path.display().to_string()).map_err(|e| case_error(&e))
+    cases::open(&name).map_err(|e| match &e {
+        cases::OpenError::Read { source, .. } => os_error(source.kind(), format!("{e}: {source}")),
+        _ => PyValueError::new_err(e.to_string()),
+    })
 }
 
 /// The built-in cases as ``{name: one-line description}``, in the order ``rotorgen case list``

@@ -1,29 +1,15 @@
 //! `rotorgen simulate`: one scenario of a case, its summary and trajectories.
 
-use std::path::Path;
 use std::process::ExitCode;
 
-use anyhow::{Context, bail};
+use anyhow::Context;
 
 use crate::cli::{ScenarioArgs, SimulateArgs};
 use crate::output;
 
 /// The case a `--case` value names: a built-in case, or else a TOML file.
 pub fn load_case(name: &str) -> anyhow::Result<cases::Case> {
-    if cases::builtin::source(name).is_some() {
-        return Ok(cases::builtin::case(name)?);
-    }
-    let path = Path::new(name);
-    if !path.exists() {
-        let valid: Vec<_> = cases::builtin::names().collect();
-        bail!(
-            "unknown case '{name}': not a built-in case (valid: {}) and no such file",
-            valid.join(", ")
-        );
-    }
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading '{}'", path.display()))?;
-    Ok(cases::Case::parse(&text, &path.display().to_string())?)
+    Ok(cases::open(name)?)
 }
 
 /// The scenario the flags describe, the case's `[scenario]` defaults filling the gaps.
