@@ -328,31 +328,29 @@ impl FactorCache {
         }
     }
 
-    /// Solve `Y x = b` for the active topology; `b` is overwritten with `x`.
-    pub(crate) fn solve(&mut self, b: &mut [f64]) {
+    /// Solve `Y x = b` for the active topology into `x` (`b` is left as it was).
+    pub(crate) fn solve(&mut self, b: &[f64], x: &mut [f64]) {
         self.stats.solves += 1;
         let n = self.n;
         let slot = &self.slots[self.active];
         match self.method {
-            SolveMethod::Sparse => {
-                self.work.copy_from_slice(b);
-                slot.sparse.solve(&slot.perm, &self.work, b);
-            }
+            // The permutation reads `b` straight into `x`: no copy of the right-hand side.
+            SolveMethod::Sparse => slot.sparse.solve(&slot.perm, b, x),
             SolveMethod::Triangular => {
                 self.work.copy_from_slice(b);
-                triangular_solve(&slot.lu, &slot.perm, n, &mut self.work, b);
+                triangular_solve(&slot.lu, &slot.perm, n, &mut self.work, x);
             }
             SolveMethod::Inverse => {
-                self.work.copy_from_slice(b);
-                b.fill(0.0);
-                for (j, &wj) in self.work.iter().enumerate() {
+                x.fill(0.0);
+                for (j, &bj) in b.iter().enumerate() {
                     let col = &slot.inv[j * n..(j + 1) * n];
-                    for (bi, &c) in b.iter_mut().zip(col) {
-                        *bi += c * wj;
+                    for (xi, &c) in x.iter_mut().zip(col) {
+                        *xi += c * bj;
                     }
                 }
             }
             SolveMethod::Faer => {
+                x.copy_from_slice(b);
                 let lu = MatRef::from_column_major_slice(&slot.lu, n, n);
                 let perm = faer::perm::PermRef::new_checked(&slot.perm, &slot.perm_inv, n);
                 let stack = MemStack::new(&mut self.scratch);
@@ -360,7 +358,7 @@ impl FactorCache {
                     lu,
                     lu,
                     perm,
-                    MatMut::from_column_major_slice_mut(b, n, 1),
+                    MatMut::from_column_major_slice_mut(x, n, 1),
                     Par::Seq,
                     stack,
                 );

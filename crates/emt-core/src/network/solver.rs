@@ -99,6 +99,57 @@ pub(crate) enum BranchKind {
     },
 }
 
+/// The rows of the branches whose phases are uncoupled (every matrix diagonal: transformers,
+/// loads, uncoupled R–L and C), as independent scalar companions in struct-of-arrays form, so
+/// the per-step update is a few straight loops over contiguous arrays that the compiler
+/// vectorizes, with no per-branch match and none of the 3×3 products' zero terms (the rare
+/// backward-Euler half steps still go branch by branch). They hold
+/// flat rows `0..len()`, those with history (R–L, C) first (`0..n_history`), then the pure
+/// conductances; the coupled branches (lines' matrices) follow them.
+#[derive(Debug, Default)]
+struct ScalarRows {
+    /// Companion conductance: `i = g·v + h`.
+    g: Vec<f64>,
+    /// Trapezoidal history `h = hv·v + hi·i` (R–L: G, G(A−R); C: −Gc, −1).
+    hv: Vec<f64>,
+    hi: Vec<f64>,
+    n_history: usize,
+}
+
+impl ScalarRows {
+    fn len(&self) -> usize {
+        self.g.len()
+    }
+}
+
+/// The diagonal of `m` if every off-diagonal entry is exactly zero.
+fn diagonal_of(m: &Mat3) -> Option<[f64; 3]> {
+    let uncoupled = (0..3).all(|i| (0..3).all(|j| i == j || m[i][j] == 0.0));
+    uncoupled.then(|| [m[0][0], m[1][1], m[2][2]])
+}
+
+/// Where a branch's rows go in the flat row order (the order of the groups below).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum RowGroup {
+    ScalarHistory,
+    ScalarConductance,
+    Coupled,
+}
+
+impl RowGroup {
+    fn of(kind: &BranchKind) -> Self {
+        let diag = |m: &Mat3| diagonal_of(m).is_some();
+        match kind {
+            BranchKind::Rl { g, g_amr, g_a } if diag(g) && diag(g_amr) && diag(g_a) => {
+                Self::ScalarHistory
+            }
+            BranchKind::C { gc } if diag(gc) => Self::ScalarHistory,
+            BranchKind::G { g } if diag(g) => Self::ScalarConductance,
+            _ => Self::Coupled,
+        }
+    }
+}
+
 #[derive(Debug, Clone)]
 pub(crate) struct Switch {
     pub element: ElementId,
@@ -149,14 +200,29 @@ pub struct NodalSolver {
     pub(crate) devices: Vec<[usize; 3]>,
     y_ext: Vec<f64>,
     couplings: Vec<Coupling>,
-    /// Every live row term, ordered by the term's place in its row (all first terms, then
-    /// all second terms, …): consecutive gathers then accumulate into different rows, and
-    /// each row still sums its terms in their original order (the same bits as a per-row
-    /// loop).
-    gather_terms: Vec<Term>,
+    /// Closed switches with one end imposed (`row` unknown, `col` imposed, `y` = +g), in
+    /// switch order, as of the active topology: the right-hand side's switch terms without
+    /// scanning every switch each step. Capacity for every switch is reserved.
+    switch_couplings: Vec<Coupling>,
+    /// Whether any switch waits for a current zero (most steps none: no scan).
+    any_pending_open: bool,
+    /// The branch voltages `A·x` are gathered term by term, ordered by the term's place in
+    /// its row (all first terms, then all second terms, …): consecutive gathers accumulate
+    /// into different rows, and each row still sums its terms in their original order (the
+    /// same bits as a per-row loop). Almost every row starts `1·x[p] − 1·x[q]` (a branch
+    /// between two nodes or to ground), so those terms are plain copies and subtractions
+    /// (`[row, x]` pairs); the rest (transformer ratios) are general terms, first terms
+    /// before second ones.
+    gather_first: Vec<[u32; 2]>,
+    gather_first_other: Vec<Term>,
+    gather_second: Vec<[u32; 2]>,
+    gather_rest: Vec<Term>,
     /// The live terms of the branches with history (R–L and C) in branch, row, term order
     /// (the order the right-hand side has always been summed in).
     scatter_terms: Vec<Term>,
+    scalar: ScalarRows,
+    /// The coupled branches' companions, in flat row order (after the scalar rows).
+    coupled: Vec<BranchKind>,
     /// Branch voltages `A·x` and history currents, one per flat row.
     branch_v: Vec<f64>,
     branch_h: Vec<f64>,
@@ -164,6 +230,8 @@ pub struct NodalSolver {
     /// Solution vector: unknown voltages, imposed voltages, then a 0 for ground.
     pub(crate) x: Vec<f64>,
     pub(crate) rhs: Vec<f64>,
+    /// Where `linear_solve_only` puts its solution (the state's voltages stay as they are).
+    bench_x: Vec<f64>,
     /// Branch currents (all rows of all branches), then switch currents.
     pub(crate) currents: Vec<f64>,
     pub(crate) topology_changed: bool,
@@ -331,7 +399,6 @@ impl NodalSolver {
 
         let dt = options.step_s;
         let mut branches = Vec::with_capacity(network.primitives.len());
-        let mut offset = 0;
         for p in &network.primitives {
             let m = p.m;
             // The step loop is written for three-phase primitives (all `builder` makes).
@@ -399,10 +466,51 @@ impl NodalSolver {
                 m,
                 lens,
                 rows,
-                offset,
+                offset: 0,
                 kind,
             });
-            offset += m;
+        }
+        // The branches stay in the network's order (stamping, history and start-up sums keep
+        // their order, hence their bits); only their rows' places in the flat vectors are
+        // grouped, so that each group is one contiguous range.
+        let mut offset = 0;
+        for group in [
+            RowGroup::ScalarHistory,
+            RowGroup::ScalarConductance,
+            RowGroup::Coupled,
+        ] {
+            for b in branches
+                .iter_mut()
+                .filter(|b| RowGroup::of(&b.kind) == group)
+            {
+                b.offset = offset;
+                offset += b.m;
+            }
+        }
+        let mut scalar = ScalarRows::default();
+        let mut by_offset: Vec<&Branch> = branches.iter().collect();
+        by_offset.sort_by_key(|b| b.offset);
+        let mut coupled = Vec::new();
+        for b in by_offset {
+            let d = |m: &Mat3| diagonal_of(m).unwrap_or([0.0; 3]);
+            let (g, hv, hi) = match (RowGroup::of(&b.kind), &b.kind) {
+                (RowGroup::Coupled, kind) => {
+                    coupled.push(kind.clone());
+                    continue;
+                }
+                (_, BranchKind::Rl { g, g_amr, .. }) => (d(g), d(g), d(g_amr)),
+                (_, BranchKind::C { gc }) => {
+                    let gc = d(gc);
+                    (gc, gc.map(|x| -x), [-1.0; 3])
+                }
+                (_, BranchKind::G { g }) => (d(g), [0.0; 3], [0.0; 3]),
+            };
+            if !matches!(b.kind, BranchKind::G { .. }) {
+                scalar.n_history += b.m;
+            }
+            scalar.g.extend_from_slice(&g);
+            scalar.hv.extend_from_slice(&hv);
+            scalar.hi.extend_from_slice(&hi);
         }
         let switches: Vec<Switch> = network
             .switches
@@ -457,17 +565,25 @@ impl NodalSolver {
             }
         }
         let n_currents = offset + switches.len();
+        let network_switches = switches.len();
         let term = |b: &Branch, r: usize, k: usize| Term {
             x: u32::try_from(b.rows[r].nodes[k]).expect("node count fits in u32"),
             row: u32::try_from(b.offset + r).expect("row count fits in u32"),
             coef: b.rows[r].coefs[k],
         };
-        let mut gather_terms = Vec::new();
+        let (mut gather_first, mut gather_first_other) = (Vec::new(), Vec::new());
+        let (mut gather_second, mut gather_rest) = (Vec::new(), Vec::new());
         for k in 0..4 {
             for b in &branches {
                 for r in 0..b.m {
                     if k < b.lens[r] {
-                        gather_terms.push(term(b, r, k));
+                        let t = term(b, r, k);
+                        match (k, t.coef) {
+                            (0, 1.0) => gather_first.push([t.row, t.x]),
+                            (0, _) => gather_first_other.push(t),
+                            (1, -1.0) => gather_second.push([t.row, t.x]),
+                            _ => gather_rest.push(t),
+                        }
                     }
                 }
             }
@@ -484,7 +600,12 @@ impl NodalSolver {
             }
         }
         let mut solver = Self {
-            gather_terms,
+            scalar,
+            coupled,
+            gather_first,
+            gather_first_other,
+            gather_second,
+            gather_rest,
             scatter_terms,
             branch_v: vec![0.0; offset],
             branch_h: vec![0.0; offset],
@@ -504,8 +625,11 @@ impl NodalSolver {
             sources,
             y_ext,
             couplings,
+            switch_couplings: Vec::with_capacity(network_switches),
+            any_pending_open: false,
             x: vec![0.0; n_x],
             rhs: vec![0.0; n_x],
+            bench_x: vec![0.0; n_u],
             currents: vec![0.0; n_currents],
             topology_changed: false,
         };
@@ -553,6 +677,16 @@ impl NodalSolver {
     pub(crate) fn select_topology(&mut self) -> Result<(), NetworkError> {
         let key = self.topology_key();
         let (n_u, n_x) = (self.n_u, self.n_x);
+        self.switch_couplings.clear();
+        for s in self.switches.iter().filter(|s| s.closed) {
+            let (row, col) = match (s.p < n_u, s.q < n_u) {
+                (true, false) => (s.p, s.q),
+                (false, true) => (s.q, s.p),
+                _ => continue,
+            };
+            let y = s.g_closed;
+            self.switch_couplings.push(Coupling { row, col, y });
+        }
         let y_ext = &self.y_ext;
         let switches = &self.switches;
         let res = self.cache.select(key, |a| {
@@ -589,6 +723,7 @@ impl NodalSolver {
             s.closed = spec.closed;
             s.pending_open = None;
         }
+        self.any_pending_open = false;
         self.select_topology()
     }
 
@@ -641,13 +776,8 @@ impl NodalSolver {
         for c in &self.couplings {
             self.rhs[c.row] -= c.y * self.x[c.col];
         }
-        let n_u = self.n_u;
-        for s in self.switches.iter().filter(|s| s.closed) {
-            if s.p < n_u && s.q >= n_u {
-                self.rhs[s.p] += s.g_closed * self.x[s.q];
-            } else if s.q < n_u && s.p >= n_u {
-                self.rhs[s.q] += s.g_closed * self.x[s.p];
-            }
+        for c in &self.switch_couplings {
+            self.rhs[c.row] += c.y * self.x[c.col];
         }
     }
 
@@ -655,8 +785,8 @@ impl NodalSolver {
     /// result, naming the first offending node.
     pub(crate) fn solve(&mut self, t_s: f64) -> Result<(), NetworkError> {
         let n_u = self.n_u;
-        self.cache.solve(&mut self.rhs[..n_u]);
-        let (sol, _) = self.rhs.split_at(n_u);
+        let sol = &mut self.x[..n_u];
+        self.cache.solve(&self.rhs[..n_u], sol);
         if !sol.iter().sum::<f64>().is_finite() {
             let bad = sol.iter().position(|v| !v.is_finite()).unwrap_or(0);
             return Err(NetworkError::NonFiniteSolution {
@@ -664,7 +794,6 @@ impl NodalSolver {
                 node: self.node_name_x(bad),
             });
         }
-        self.x[..n_u].copy_from_slice(sol);
         Ok(())
     }
 
@@ -674,39 +803,70 @@ impl NodalSolver {
         for (k, r) in self.rhs[..n_u].iter_mut().enumerate() {
             *r = 1.0 + k as f64 * 1e-3;
         }
-        self.cache.solve(&mut self.rhs[..n_u]);
-        self.rhs.first().copied().unwrap_or(0.0)
+        self.cache.solve(&self.rhs[..n_u], &mut self.bench_x[..n_u]);
+        self.bench_x.first().copied().unwrap_or(0.0)
     }
 
     /// Branch voltages and currents from the solution.
+    #[allow(clippy::needless_range_loop)] // index loops over equal-length slices vectorize
     pub(crate) fn update_branches(&mut self) {
+        // SAFETY (every unchecked access of the gathers): `new` maps every row node into
+        // 0..n_x = x.len() and every row index below the row count (branch_v's length).
         self.branch_v.fill(0.0);
         let (bv, x) = (&mut self.branch_v, &self.x);
-        for t in &self.gather_terms {
-            debug_assert!((t.x as usize) < x.len() && (t.row as usize) < bv.len());
-            // SAFETY: as in `load_rhs`, every term's node is < n_x = x.len() and its row is
-            // below the row count (branch_v's length).
-            unsafe {
-                *bv.get_unchecked_mut(t.row as usize) += t.coef * *x.get_unchecked(t.x as usize);
+        let general = |bv: &mut [f64], terms: &[Term]| {
+            for t in terms {
+                debug_assert!((t.x as usize) < x.len() && (t.row as usize) < bv.len());
+                unsafe {
+                    *bv.get_unchecked_mut(t.row as usize) +=
+                        t.coef * *x.get_unchecked(t.x as usize);
+                }
             }
+        };
+        for &[row, xi] in &self.gather_first {
+            debug_assert!((xi as usize) < x.len() && (row as usize) < bv.len());
+            unsafe { *bv.get_unchecked_mut(row as usize) = *x.get_unchecked(xi as usize) };
         }
-        // Every branch is three-phase and they are laid out in order (offset = 3·index), so
-        // the flat rows split into per-branch triples without index arithmetic.
+        general(bv, &self.gather_first_other);
+        for &[row, xi] in &self.gather_second {
+            debug_assert!((xi as usize) < x.len() && (row as usize) < bv.len());
+            unsafe { *bv.get_unchecked_mut(row as usize) -= *x.get_unchecked(xi as usize) };
+        }
+        general(bv, &self.gather_rest);
+        // Uncoupled rows: `i = g·v + h`, then the next trapezoidal history `hv·v + hi·i`
+        // (the products the 3×3 form computed, without its zero terms: the same bits). All
+        // slices are cut to the same length so the loops run without bounds checks.
+        let sc = &self.scalar;
+        let (n, nh) = (sc.len(), sc.n_history);
+        let (v, h, i) = (
+            &self.branch_v[..n],
+            &mut self.branch_h[..n],
+            &mut self.currents[..n],
+        );
+        let (g, hv, hi) = (&sc.g[..n], &sc.hv[..nh], &sc.hi[..nh]);
+        for r in 0..n {
+            i[r] = g[r] * v[r] + h[r];
+        }
+        let (v, h, i) = (&v[..nh], &mut h[..nh], &i[..nh]);
+        for r in 0..nh {
+            h[r] = hv[r] * v[r] + hi[r] * i[r];
+        }
+        // Coupled branches (full 3×3), laid out in order after the scalar rows.
         let per_branch = self
-            .branches
+            .coupled
             .iter()
-            .zip(self.branch_v.chunks_exact(3))
-            .zip(self.branch_h.chunks_exact_mut(3))
-            .zip(self.currents.chunks_exact_mut(3));
-        for (((b, v), h), i_out) in per_branch {
-            let g = match &b.kind {
+            .zip(self.branch_v[n..].chunks_exact(3))
+            .zip(self.branch_h[n..].chunks_exact_mut(3))
+            .zip(self.currents[n..].chunks_exact_mut(3));
+        for (((kind, v), h), i_out) in per_branch {
+            let g = match kind {
                 BranchKind::Rl { g, .. } | BranchKind::G { g } => g,
                 BranchKind::C { gc } => gc,
             };
             let v = [v[0], v[1], v[2]];
             let i = add3(mv3(g, &v), [h[0], h[1], h[2]]);
             i_out.copy_from_slice(&i);
-            h.copy_from_slice(&trapezoidal_history(&b.kind, &v, &i));
+            h.copy_from_slice(&trapezoidal_history(kind, &v, &i));
         }
         let base = self.currents.len() - self.switches.len();
         for (k, s) in self.switches.iter_mut().enumerate() {
@@ -723,7 +883,11 @@ impl NodalSolver {
     /// Open switches whose pending current-zero opening is due (current changed sign or is
     /// zero); returns whether the topology changed.
     pub(crate) fn process_pending_openings(&mut self) -> bool {
+        if !self.any_pending_open {
+            return false;
+        }
         let mut changed = false;
+        self.any_pending_open = false;
         for s in &mut self.switches {
             if let Some(mode) = s.pending_open {
                 let due = match mode {
@@ -734,6 +898,8 @@ impl NodalSolver {
                     s.closed = false;
                     s.pending_open = None;
                     changed = true;
+                } else {
+                    self.any_pending_open = true;
                 }
             }
         }
@@ -758,7 +924,10 @@ impl NodalSolver {
                     s.pending_open = None;
                     self.topology_changed = true;
                 }
-                OpenMode::CurrentZero => s.pending_open = Some(mode),
+                OpenMode::CurrentZero => {
+                    s.pending_open = Some(mode);
+                    self.any_pending_open = true;
+                }
             }
         }
     }
