@@ -8,6 +8,7 @@ use crate::header::SafeTensors;
 use crate::load::{Io, Storage, load_net};
 use crate::real::Real;
 use crate::short_str::{Name, Widths};
+use crate::simd::{is_narrow, narrow_row};
 
 /// One net of an estimator: loads itself from the file and evaluates on the report history.
 pub trait Net<T: Real> {
@@ -47,6 +48,22 @@ pub trait Net<T: Real> {
     ) {
         self.evaluate(window, out);
         then(&[], out);
+    }
+    /// [`evaluate`](Self::evaluate) of `K` nets of this type that share their inputs (all but the
+    /// first have [`shared_inputs`](Self::shared_inputs)): gathered once, then evaluated layer
+    /// by layer across the nets. The same bits as evaluating each.
+    #[doc(hidden)]
+    #[inline(always)]
+    fn evaluate_batch<const K: usize>(
+        nets: [&Self; K],
+        window: &[T],
+        out: &mut [T; OutputId::COUNT],
+    ) where
+        Self: Sized,
+    {
+        for n in nets {
+            n.evaluate(window, out);
+        }
     }
     /// Runs the net on inputs `x` already gathered and scaled by a net it shares them with;
     /// from `window` instead if `x` is not one value per tap.
@@ -163,14 +180,45 @@ fn scale<T: Real>(f: T, lo: T, gain: T) -> T {
     (f - lo) * gain - T::ONE
 }
 
+/// Rewrites the row-major `[rows][cols]` matrix `m` as `[cols][rows]` in place (cycle-leader
+/// permutation: no scratch, so no allocation and no stack array sized by the capacity). Load-time
+/// only; quadratic at worst in the matrix size, microseconds for the thesis layers.
+fn transpose_in_place<T: Copy>(m: &mut [T], rows: usize, cols: usize) {
+    let n = rows * cols;
+    if n < 3 || m.len() != n {
+        return;
+    }
+    // Element p = r·cols + c moves to c·rows + r = p·rows mod (n − 1); 0 and n − 1 stay.
+    let dest = |p: usize| (p * rows) % (n - 1);
+    for start in 1..n - 1 {
+        let mut p = dest(start);
+        while p > start {
+            p = dest(p);
+        }
+        if p < start {
+            continue; // this cycle was rotated from its smallest element already
+        }
+        let mut carried = m[start];
+        let mut p = dest(start);
+        while p != start {
+            core::mem::swap(&mut m[p], &mut carried);
+            p = dest(p);
+        }
+        m[start] = carried;
+    }
+}
+
 /// Flat window index of a tap.
 fn flat_index(tap: Tap) -> u16 {
     u16::from(tap.lag) * COLUMN_COUNT as u16 + u16::from(tap.column)
 }
 
-/// A dense layer of `IN` inputs and `OUT` outputs, weights row-major `[out][in]` as in the file:
-/// each output is one [`Real::dot`] over a contiguous row, `OUT` independent chains of `IN / 4` vector
-/// adds, so the layer is bound by the multiply-add throughput rather than by add latency.
+/// A dense layer of `IN` inputs and `OUT` outputs. Wide layers (the 60-input first layers) keep
+/// the file's row-major `[out][in]` weights and compute each output as one [`Real::dot`] over a
+/// contiguous row. Narrow layers (fewer than 16 inputs, at least 4 outputs: the thesis's 10×10)
+/// are transposed at load to input-major `[in][out]` in the same array and computed by
+/// [`Real::narrow`], one broadcast input times four outputs per instruction; as dot products their
+/// 10-input rows were mostly horizontal reduction and scalar tail (12 % of the three-net push).
 #[derive(Debug, Clone)]
 pub struct Dense<T, const IN: usize, const OUT: usize> {
     w: [[T; IN]; OUT],
@@ -185,10 +233,27 @@ impl<T: Real, const IN: usize, const OUT: usize> Dense<T, IN, OUT> {
         }
     }
 
+    /// Narrow layers hold their weights input-major (transposed at load, see [`prepare`]).
+    ///
+    /// [`prepare`]: Self::prepare
+    const NARROW: bool = is_narrow(IN, OUT);
+
     /// `b + W·x`.
     #[inline(always)]
     fn linear(&self, x: &[T; IN]) -> [T; OUT] {
-        core::array::from_fn(|j| T::dot(self.b[j], &self.w[j], x))
+        if Self::NARROW {
+            let (wt, _) = self.w.as_flattened().as_chunks::<OUT>();
+            T::narrow(&self.b, wt, x)
+        } else {
+            core::array::from_fn(|j| T::dot(self.b[j], &self.w[j], x))
+        }
+    }
+
+    /// Lays the file's row-major weights out for [`linear`](Self::linear); once per load.
+    fn prepare(&mut self) {
+        if Self::NARROW {
+            transpose_in_place(self.w.as_flattened_mut(), OUT, IN);
+        }
     }
 
     #[inline(always)]
@@ -201,6 +266,17 @@ impl<T: Real, const IN: usize, const OUT: usize> Dense<T, IN, OUT> {
     fn parts(&mut self) -> (&mut [T], &mut [T]) {
         (self.w.as_flattened_mut(), &mut self.b)
     }
+
+    /// [`tanh`](Self::tanh) of `K` layers of this shape (`K` nets' same layer), each on its own
+    /// input: every net's matrix product first, then one tanh over all `K · OUT` sums, so the
+    /// nets' independent work sits side by side in the instruction stream (one net's chain of
+    /// layers is latency-bound) and the tanh runs four lanes at a time across net boundaries.
+    #[inline(always)]
+    fn tanh_batch<const K: usize>(layers: [&Self; K], x: &[[T; IN]; K]) -> [[T; OUT]; K] {
+        let mut y: [[T; OUT]; K] = core::array::from_fn(|k| layers[k].linear(&x[k]));
+        T::tanh_in_place(y.as_flattened_mut());
+        y
+    }
 }
 
 /// A chain of [`Dense`] layers from `IN` to `OUT`: tanh after each but the last.
@@ -210,7 +286,15 @@ pub trait Layers<T: Real, const IN: usize, const OUT: usize> {
     const WIDTHS: &'static [usize];
     fn zeroed() -> Self;
     fn forward(&self, x: &[T; IN]) -> [T; OUT];
+    /// [`forward`](Self::forward) of `K` nets of this shape on the same input, layer by layer
+    /// across the nets (see [`Dense`]'s batched tanh); the same bits as `K` forwards.
+    #[inline(always)]
+    fn forward_batch<const K: usize>(layers: [&Self; K], x: &[T; IN]) -> [[T; OUT]; K] {
+        core::array::from_fn(|k| layers[k].forward(x))
+    }
     fn layer(&mut self, k: usize) -> (&mut [T], &mut [T]);
+    /// Called once the file's weights are in: lays each layer out for evaluation.
+    fn prepare(&mut self);
 }
 
 impl<T: Real, const A: usize, const B: usize> Layers<T, A, B> for (Dense<T, A, B>,) {
@@ -224,6 +308,9 @@ impl<T: Real, const A: usize, const B: usize> Layers<T, A, B> for (Dense<T, A, B
     }
     fn layer(&mut self, _k: usize) -> (&mut [T], &mut [T]) {
         self.0.parts()
+    }
+    fn prepare(&mut self) {
+        self.0.prepare();
     }
 }
 
@@ -245,6 +332,10 @@ impl<T: Real, const A: usize, const B: usize, const C: usize> Layers<T, A, C>
             self.1.parts()
         }
     }
+    fn prepare(&mut self) {
+        self.0.prepare();
+        self.1.prepare();
+    }
 }
 
 impl<T: Real, const A: usize, const B: usize, const C: usize, const D: usize> Layers<T, A, D>
@@ -258,12 +349,23 @@ impl<T: Real, const A: usize, const B: usize, const C: usize, const D: usize> La
     fn forward(&self, x: &[T; A]) -> [T; D] {
         self.2.linear(&self.1.tanh(&self.0.tanh(x)))
     }
+    #[inline(always)]
+    fn forward_batch<const K: usize>(layers: [&Self; K], x: &[T; A]) -> [[T; D]; K] {
+        let h1 = Dense::tanh_batch(layers.map(|l| &l.0), &[*x; K]);
+        let h2 = Dense::tanh_batch(layers.map(|l| &l.1), &h1);
+        core::array::from_fn(|k| layers[k].2.linear(&h2[k]))
+    }
     fn layer(&mut self, k: usize) -> (&mut [T], &mut [T]) {
         match k {
             0 => self.0.parts(),
             1 => self.1.parts(),
             _ => self.2.parts(),
         }
+    }
+    fn prepare(&mut self) {
+        self.0.prepare();
+        self.1.prepare();
+        self.2.prepare();
     }
 }
 
@@ -296,6 +398,12 @@ impl<T: Real, const A: usize, const B: usize, const C: usize, const D: usize, co
             2 => self.2.parts(),
             _ => self.3.parts(),
         }
+    }
+    fn prepare(&mut self) {
+        self.0.prepare();
+        self.1.prepare();
+        self.2.prepare();
+        self.3.prepare();
     }
 }
 
@@ -374,6 +482,7 @@ impl<T: Real, const IN: usize, const OUT: usize, L: Layers<T, IN, OUT>> Net<T>
     fn load(&mut self, file: &SafeTensors<'_>, name: &str, depth: usize) -> Result<(), LoadError> {
         self.shared = false;
         load_net(self, file, name, depth)?;
+        self.layers.prepare();
         let index: [u16; IN] = core::array::from_fn(|i| flat_index(self.taps[i]));
         self.n_runs = runs_of(&index, &mut self.runs);
         Ok(())
@@ -424,6 +533,29 @@ impl<T: Real, const IN: usize, const OUT: usize, L: Layers<T, IN, OUT>> Net<T>
     }
 
     #[inline(always)]
+    fn evaluate_batch<const K: usize>(
+        nets: [&Self; K],
+        window: &[T],
+        out: &mut [T; OutputId::COUNT],
+    ) {
+        let Some(first) = nets.first() else {
+            return;
+        };
+        let mut x = [T::ZERO; IN];
+        gather(
+            window,
+            &first.runs[..first.n_runs],
+            &first.in_min,
+            &first.in_gain,
+            &mut x,
+        );
+        let y = L::forward_batch(nets.map(|n| &n.layers), &x);
+        for (n, y) in nets.iter().zip(&y) {
+            n.scale_outputs(y, out);
+        }
+    }
+
+    #[inline(always)]
     fn evaluate_scaled(&self, x: &[T], window: &[T], out: &mut [T; OutputId::COUNT]) {
         match <&[T; IN]>::try_from(x) {
             Ok(x) => self.forward(x, out),
@@ -436,7 +568,11 @@ impl<T: Real, const IN: usize, const OUT: usize, L: Layers<T, IN, OUT>> FixedNet
     /// The layers and the output scaling, on scaled inputs.
     #[inline(always)]
     fn forward(&self, x: &[T; IN], out: &mut [T; OutputId::COUNT]) {
-        let y = self.layers.forward(x);
+        self.scale_outputs(&self.layers.forward(x), out);
+    }
+
+    #[inline(always)]
+    fn scale_outputs(&self, y: &[T; OUT], out: &mut [T; OutputId::COUNT]) {
         for (((&ys, id), &lo), &half) in y
             .iter()
             .zip(&self.outputs)
@@ -593,8 +729,13 @@ impl<T: Real, const P: usize, const W: usize, const L: usize> Net<T> for Bounded
             let (i, o, off) = self.dims[k];
             let w = &self.params[off..off + i * o];
             let bias = &self.params[off + i * o..off + i * o + o];
+            let narrow = is_narrow(i, o);
             for ((yj, &bj), row) in dst[..o].iter_mut().zip(bias).zip(w.chunks_exact(i)) {
-                *yj = T::dot(bj, row, &src[..i]);
+                *yj = if narrow {
+                    narrow_row(bj, row, &src[..i])
+                } else {
+                    T::dot(bj, row, &src[..i])
+                };
             }
             if k + 1 < self.n_layers {
                 T::tanh_in_place(&mut dst[..o]);
@@ -658,6 +799,30 @@ mod tests {
                     want.to_bits(),
                     "layout {index:?}, input {i}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn transpose_in_place_matches_the_index_definition() {
+        // Reference: the definition t[c][r] = m[r][c], for shapes with long and short cycles.
+        for (rows, cols) in [
+            (1, 1),
+            (1, 5),
+            (5, 1),
+            (2, 3),
+            (10, 60),
+            (60, 10),
+            (10, 10),
+            (7, 13),
+        ] {
+            let m: std::vec::Vec<u32> = (0..rows * cols).map(|v| v as u32).collect();
+            let mut t = m.clone();
+            transpose_in_place(&mut t, rows, cols);
+            for r in 0..rows {
+                for c in 0..cols {
+                    assert_eq!(t[c * rows + r], m[r * cols + c], "{rows}x{cols} at {r},{c}");
+                }
             }
         }
     }

@@ -1,6 +1,8 @@
 //! The set of nets an estimator runs on each report: a tuple of nets known at compile time, or
 //! [`BoundedNets`], up to `K` bounded nets chosen by the file.
 
+use core::any::Any;
+
 use crate::columns::{OutputId, Tap};
 use crate::error::LoadError;
 use crate::header::SafeTensors;
@@ -28,7 +30,9 @@ fn count_names(names: &str) -> usize {
 
 macro_rules! tuple_net_set {
     ($n:expr; $first:ident 0 $(, $name:ident $idx:tt)*) => {
-        impl<T: Real, $first: Net<T> $(, $name: Net<T>)*> NetSet<T> for ($first, $($name,)*) {
+        impl<T: Real, $first: Net<T> + 'static $(, $name: Net<T> + 'static)*> NetSet<T>
+            for ($first, $($name,)*)
+        {
             fn empty() -> Self {
                 ($first::empty(), $($name::empty(),)*)
             }
@@ -70,6 +74,20 @@ macro_rules! tuple_net_set {
             #[inline(always)]
             #[allow(unused_variables)]
             fn evaluate(&self, window: &[T], out: &mut [T; OutputId::COUNT]) {
+                // Nets of the same type sharing their inputs (the thesis's three) run as a
+                // batch; the type test is on constants and folds away.
+                let same = || -> Option<[&$first; $n]> {
+                    Some([
+                        &self.0,
+                        $( (&self.$idx as &dyn Any).downcast_ref::<$first>()
+                            .filter(|n| n.shared_inputs())?, )*
+                    ])
+                };
+                if $n > 1 {
+                    if let Some(nets) = same() {
+                        return $first::evaluate_batch(nets, window, out);
+                    }
+                }
                 self.0.evaluate_then(window, out, |x, out| {
                     $(
                         if self.$idx.shared_inputs() {

@@ -47,6 +47,9 @@ pub trait Real:
     /// `bias + w·x` with four partial sums in a fixed order (see `simd::dot_portable`); SSE2 for
     /// `f32` on x86-64, the same bits everywhere.
     fn dot(bias: Self, w: &[Self], x: &[Self]) -> Self;
+    /// `b + W·x` for a layer of fewer than `simd::NARROW` inputs from input-major weights, one
+    /// sequential sum per output (see `simd::narrow_portable`); SSE2 for `f32` on x86-64.
+    fn narrow<const OUT: usize>(b: &[Self; OUT], wt: &[[Self; OUT]], x: &[Self]) -> [Self; OUT];
     /// [`tanh`](Self::tanh) of every element of a layer, four lanes at a time for `f32`.
     fn tanh_in_place(v: &mut [Self]);
     /// `t = (f − lo)·gain − 1` lane by lane (an input scaled to [−1, 1]); one SSE2 register for
@@ -96,6 +99,10 @@ impl Real for f32 {
     #[inline(always)]
     fn dot(bias: Self, w: &[Self], x: &[Self]) -> Self {
         simd::dot_f32(bias, w, x)
+    }
+    #[inline(always)]
+    fn narrow<const OUT: usize>(b: &[Self; OUT], wt: &[[Self; OUT]], x: &[Self]) -> [Self; OUT] {
+        simd::narrow_f32(b, wt, x)
     }
     #[inline(always)]
     fn tanh_in_place(v: &mut [Self]) {
@@ -149,6 +156,10 @@ impl Real for f64 {
     #[inline(always)]
     fn dot(bias: Self, w: &[Self], x: &[Self]) -> Self {
         simd::dot_portable(bias, w, x)
+    }
+    #[inline(always)]
+    fn narrow<const OUT: usize>(b: &[Self; OUT], wt: &[[Self; OUT]], x: &[Self]) -> [Self; OUT] {
+        simd::narrow_portable(b, wt, x)
     }
     #[inline(always)]
     fn tanh_in_place(v: &mut [Self]) {

@@ -1,5 +1,6 @@
-//! The two hot loops of a push, dot products and tanh over a layer, written once portably and once
-//! in SSE2 for `f32` on x86-64 (SSE2 is part of the x86-64 baseline, so no runtime detection).
+//! The hot loops of a push (dot products of wide layers, the input-major products of narrow
+//! layers, tanh over a layer, input scaling), written once portably and once in SSE2 for `f32`
+//! on x86-64 (SSE2 is part of the x86-64 baseline, so no runtime detection).
 //!
 //! Both forms do the same IEEE operations in the same order, lane by lane, so they give the same
 //! bits (tests below): a model evaluates identically on every machine and in [`FixedNet`] and
@@ -55,6 +56,43 @@ pub(crate) fn dot_portable<T: Real>(bias: T, w: &[T], x: &[T]) -> T {
     total
 }
 
+/// Layers with fewer inputs than this and at least [`LANES`] outputs sum each output in plain
+/// input order (see [`narrow_portable`]); the others use [`dot_portable`]'s eight chains. The
+/// rule depends only on the layer's sizes, so compiled-size and bounded nets give the same bits.
+pub(crate) const NARROW: usize = 16;
+
+/// Whether a layer of `inputs` × `outputs` is evaluated by [`narrow_portable`]. A layer of one
+/// to three outputs (the output layer) would be one sequential chain per output, slower than
+/// the dot's short chains.
+pub(crate) const fn is_narrow(inputs: usize, outputs: usize) -> bool {
+    inputs < NARROW && outputs >= LANES
+}
+
+/// `y = b + W·x` for a narrow layer, `wt` input-major (`wt[i][j]` is the weight from input `i`
+/// to output `j`): `yⱼ = ((bⱼ + x₀·w₀ⱼ) + x₁·w₁ⱼ) + …`, one chain per output. A 10-input row
+/// as a dot product was mostly reduction and scalar tail; here every input is one broadcast and
+/// a multiply-add over four outputs at a time.
+#[inline(always)]
+pub(crate) fn narrow_portable<T: Real, const OUT: usize>(
+    b: &[T; OUT],
+    wt: &[[T; OUT]],
+    x: &[T],
+) -> [T; OUT] {
+    let mut y = *b;
+    for (row, &xi) in wt.iter().zip(x) {
+        for (y, &w) in y.iter_mut().zip(row) {
+            *y = *y + xi * w;
+        }
+    }
+    y
+}
+
+/// One output of [`narrow_portable`] from a row-major weight row (for bounded nets).
+#[inline(always)]
+pub(crate) fn narrow_row<T: Real>(bias: T, w: &[T], x: &[T]) -> T {
+    w.iter().zip(x).fold(bias, |y, (&w, &xi)| y + xi * w)
+}
+
 /// `t = (f − lo)·gain − 1` lane by lane.
 #[inline(always)]
 pub(crate) fn scale4_portable<T: Real>(
@@ -78,12 +116,22 @@ pub(crate) fn tanh_f32_portable(v: &mut [f32]) {
 }
 
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-pub(crate) use sse::{dot_f32, scale4_f32, tanh_f32_in_place};
+pub(crate) use sse::{dot_f32, narrow_f32, scale4_f32, tanh_f32_in_place};
 
 #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
 #[inline(always)]
 pub(crate) fn dot_f32(bias: f32, w: &[f32], x: &[f32]) -> f32 {
     dot_portable(bias, w, x)
+}
+
+#[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+#[inline(always)]
+pub(crate) fn narrow_f32<const OUT: usize>(
+    b: &[f32; OUT],
+    wt: &[[f32; OUT]],
+    x: &[f32],
+) -> [f32; OUT] {
+    narrow_portable(b, wt, x)
 }
 
 #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
@@ -130,6 +178,35 @@ mod sse {
     fn store(v: __m128, a: &mut [f32; LANES]) {
         // SAFETY: `a` is four writable `f32`s; `movups` has no alignment requirement.
         unsafe { _mm_storeu_ps(a.as_mut_ptr(), v) }
+    }
+
+    /// [`super::narrow_portable`] for `f32`, four outputs per register.
+    #[inline(always)]
+    pub(crate) fn narrow_f32<const OUT: usize>(
+        b: &[f32; OUT],
+        wt: &[[f32; OUT]],
+        x: &[f32],
+    ) -> [f32; OUT] {
+        let mut y = *b;
+        // SAFETY: as in `dot_f32`, SSE2 is enabled for the whole build.
+        unsafe { narrow(&mut y, wt, x) };
+        y
+    }
+
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn narrow<const OUT: usize>(y: &mut [f32; OUT], wt: &[[f32; OUT]], x: &[f32]) {
+        for (row, &xi) in wt.iter().zip(x) {
+            let xv = _mm_set1_ps(xi);
+            let (y4, y_rest) = y.as_chunks_mut::<LANES>();
+            let (w4, w_rest) = row.as_chunks::<LANES>();
+            for (y, w) in y4.iter_mut().zip(w4) {
+                store(_mm_add_ps(load(y), _mm_mul_ps(xv, load(w))), y);
+            }
+            for (y, &w) in y_rest.iter_mut().zip(w_rest) {
+                *y += xi * w;
+            }
+        }
     }
 
     /// [`super::scale4_portable`] for `f32` in one register.
@@ -312,5 +389,47 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn narrow_layer_gives_the_bits_of_one_sequential_sum_per_output() {
+        // Reference: bⱼ + x₀·w₀ⱼ + x₁·w₁ⱼ + … summed left to right in f32, written out here; the
+        // SSE2 form, the portable form and the bounded nets' row form must all give its bits.
+        fn check<const OUT: usize>(n_in: usize) {
+            let x = values(7 + n_in as u64, n_in);
+            let flat = values(100 + OUT as u64, n_in * OUT);
+            let wt: Vec<[f32; OUT]> = flat
+                .chunks(OUT)
+                .map(|r| r.try_into().expect("OUT wide"))
+                .collect();
+            let b: [f32; OUT] = values(3, OUT).try_into().expect("OUT wide");
+            let sse = narrow_f32(&b, &wt, &x);
+            let portable = narrow_portable(&b, &wt, &x);
+            for j in 0..OUT {
+                let mut want = b[j];
+                for i in 0..n_in {
+                    want += x[i] * wt[i][j];
+                }
+                let row: Vec<f32> = (0..n_in).map(|i| wt[i][j]).collect();
+                for (what, got) in [
+                    ("sse2", sse[j]),
+                    ("portable", portable[j]),
+                    ("row", narrow_row(b[j], &row, &x)),
+                ] {
+                    assert_eq!(
+                        got.to_bits(),
+                        want.to_bits(),
+                        "{what} {n_in}x{OUT} output {j}"
+                    );
+                }
+            }
+        }
+        for n_in in [1, 2, 5, 10, 15] {
+            check::<4>(n_in);
+            check::<7>(n_in);
+            check::<10>(n_in);
+            check::<16>(n_in);
+        }
+        assert!(is_narrow(10, 10) && !is_narrow(60, 10) && !is_narrow(10, 1));
     }
 }
