@@ -274,18 +274,15 @@ mod sse {
         // exactly as the scalar `if x > CLAMP { CLAMP } else { x }` lets it.
         let x = _mm_min_ps(splat(CLAMP), x);
         let x = _mm_max_ps(splat(-CLAMP), x);
-        let x2 = _mm_mul_ps(x, x);
-        let step = |acc: __m128, c: f32| _mm_add_ps(_mm_mul_ps(x2, acc), splat(c));
-        let mut p = _mm_add_ps(_mm_mul_ps(x2, splat(A13)), splat(A11));
-        p = step(p, A9);
-        p = step(p, A7);
-        p = step(p, A5);
-        p = step(p, A3);
-        p = step(p, A1);
-        p = _mm_mul_ps(p, x);
-        let mut q = _mm_add_ps(_mm_mul_ps(x2, splat(B6)), splat(B4));
-        q = step(q, B2);
-        q = step(q, B0);
+        let (add, mul) = (_mm_add_ps, _mm_mul_ps);
+        let t = mul(x, x);
+        let t2 = mul(t, t);
+        let t4 = mul(t2, t2);
+        let pair = |a: f32, b: f32| add(splat(a), mul(splat(b), t));
+        let p_lo = add(pair(A1, A3), mul(t2, pair(A5, A7)));
+        let p_hi = add(pair(A9, A11), mul(t2, splat(A13)));
+        let p = mul(add(p_lo, mul(t4, p_hi)), x);
+        let q = add(pair(B0, B2), mul(t2, pair(B4, B6)));
         _mm_div_ps(p, q)
     }
 
