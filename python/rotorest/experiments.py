@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from rotorest import baseline, metrics
-from rotorest.mlp import COLUMNS, OUTPUTS, SIGNALS, input_names
+from rotorest.mlp import COLUMNS, OUTPUTS, SIGNALS, input_names, rectangular
 
 THESIS_NOISE_PU = 0.02
 """Half-width of the thesis's uniform additive noise on voltage and current magnitudes (§4)."""
@@ -65,6 +65,9 @@ class Experiment:
     lags: tuple[int, ...] = (0, 2)
     fault_types: tuple[str, ...] | None = None
     noise_magnitude_pu: float = 0.0
+    form: str = "polar"
+    """``"polar"``: the PMU's magnitudes and angles as the thesis fed them; ``"rectangular"``:
+    the same phasors as real and imaginary parts (:data:`rotorest.mlp.RECTANGULAR_COLUMNS`)."""
     optimizer: str = "adam"
     max_epochs: int = 100
     patience: int = 10
@@ -74,7 +77,10 @@ class Experiment:
     case: str = "mis-reduced"
 
     def inputs(self) -> list[str]:
-        return input_names(self.lags, self.columns)
+        names = input_names(self.lags, self.columns)
+        if self.form == "rectangular":
+            return rectangular(np.zeros((0, len(names))), names)[1]
+        return names
 
     def widths(self) -> dict[str, list[int]]:
         n_in = len(self.inputs())
@@ -168,6 +174,15 @@ _BASE: list[Experiment] = [
         "sin δ, cos δ (Table 5.19) and ω (Table 5.20) 60-10-10 nets together, as the estimator "
         "of issue 7's targets runs them",
         (*_SINCOS_10, NetSpec("omega", ("omega_pu",), (10, 10))),
+        thesis_tables=("5.19", "5.20"),
+        thesis={"delta_deg.test.std": 3.73, "omega_pu.test.std": 1.69e-3},
+    ),
+    Experiment(
+        "thesis-60-10-10-rect",
+        "the thesis-60-10-10 nets fed the same phasors in rectangular form (ours): eq. 1.1 is "
+        "linear in them and they do not jump where an angle wraps",
+        (*_SINCOS_10, NetSpec("omega", ("omega_pu",), (10, 10))),
+        form="rectangular",
         thesis_tables=("5.19", "5.20"),
         thesis={"delta_deg.test.std": 3.73, "omega_pu.test.std": 1.69e-3},
     ),
@@ -334,10 +349,16 @@ def _table(ds: Any, e: Experiment, scenarios: np.ndarray, seed: int) -> SimpleNa
     x = add_magnitude_noise(
         rows.x, rows.input_names, rows.scenario, rows.time_s, e.noise_magnitude_pu, seed
     )
+    names = list(rows.input_names)
+    if e.form == "rectangular":
+        # After the noise: the PMU's errors are on magnitudes, whatever form the net reads.
+        x, names = rectangular(x, names)
+    elif e.form != "polar":
+        raise ValueError(f"experiment '{e.name}': form must be 'polar' or 'rectangular'")
     return SimpleNamespace(
         x=x,
         y=np.asarray(rows.y, dtype=np.float64),
-        input_names=list(rows.input_names),
+        input_names=names,
         output_names=[o.removesuffix("@t") for o in rows.output_names],
         scenario=np.asarray(rows.scenario),
         time_s=np.asarray(rows.time_s),
@@ -470,6 +491,8 @@ class RunOptions:
     max_epochs: int | None = None
     jobs: int = 1
     """Nets of one experiment trained at once, each in its own process (one core each)."""
+    batch_size: int | None = None
+    """Adam's minibatch rows (default: :func:`rotorest.train.fit`'s); small tables want fewer."""
 
 
 @dataclass
@@ -486,6 +509,7 @@ class _FitJob:
     seed: int
     device: str | None
     threads: int | None
+    batch_size: int | None
 
 
 def _fit_one(job: _FitJob) -> tuple[Any, Any]:
@@ -502,6 +526,7 @@ def _fit_one(job: _FitJob) -> tuple[Any, Any]:
         seed=job.seed,
         device=job.device,
         threads=job.threads,
+        **({} if job.batch_size is None else {"batch_size": job.batch_size}),
     )
     return net, result
 
@@ -569,6 +594,7 @@ def run(
             seed=opt.seed,
             device=opt.device,
             threads=opt.threads,
+            batch_size=opt.batch_size,
         )
         for spec in e.nets
     ]

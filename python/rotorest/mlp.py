@@ -1,11 +1,11 @@
 """The thesis's MLPs in PyTorch, exactly as ``mlp-infer`` evaluates them (docs/model-format.md).
 
 A :class:`RotorMLP` maps raw PMU quantities (the names of :data:`COLUMNS` at lags, e.g.
-``"i_tl1_a_mag_pu@t-2"``) to raw rotor-state outputs (``sin_delta``, ``cos_delta``, ``omega_pu``,
-and ``…@t+1``): inputs are scaled from [min, max] to [-1, 1], run through tanh hidden layers and a
-linear output layer, and scaled back, as the thesis does with MATLAB's ``mapminmax``. Train on
-:meth:`RotorMLP.forward_scaled` (loss on scaled targets, like the thesis's MSE figures) and export
-with :func:`rotorest.export.export`.
+``"i_tl1_a_mag_pu@t-2"``, or of :data:`RECTANGULAR_COLUMNS`) to raw rotor-state outputs
+(``sin_delta``, ``cos_delta``, ``omega_pu``, and ``…@t+1``): inputs are scaled from [min, max] to
+[-1, 1], run through tanh hidden layers and a linear output layer, and scaled back, as the thesis
+does with MATLAB's ``mapminmax``. Train on :meth:`RotorMLP.forward_scaled` (loss on scaled
+targets, like the thesis's MSE figures) and export with :func:`rotorest.export.export`.
 
 >>> import torch
 >>> net = RotorMLP(input_names(lags=(0, 2)), ["omega_pu"], hidden=(10, 10))
@@ -22,6 +22,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Sequence
 
+import numpy as np
 import torch
 from torch import nn
 
@@ -35,6 +36,14 @@ COLUMNS: tuple[str, ...] = tuple(
     for part in ("mag_pu", "ang_rad")
 )
 """The 30 quantities of one PMU report, in the order ``mlp-infer`` expects them."""
+
+RECTANGULAR_COLUMNS: tuple[str, ...] = tuple(
+    c.replace("_mag_pu", "_re_pu").replace("_ang_rad", "_im_pu") for c in COLUMNS
+)
+"""The same phasors in rectangular form, derived from one report: ``{s}_{p}_re_pu`` =
+mag·cos(ang) and ``{s}_{p}_im_pu`` = mag·sin(ang). The classical model (eq. 1.1) is linear in
+them, and they do not jump where an angle wraps at ±π, so small nets learn δ far better from them
+(docs/model-format.md)."""
 
 OUTPUTS = (
     "sin_delta",
@@ -55,10 +64,37 @@ def input_names(lags: Sequence[int] = (0, 2), columns: Sequence[str] = COLUMNS) 
     return [f"{c}@t" if lag == 0 else f"{c}@t-{lag}" for lag in lags for c in columns]
 
 
+def rectangular(x: np.ndarray, names: Sequence[str]) -> tuple[np.ndarray, list[str]]:
+    """Polar phasor inputs → rectangular: each ``{s}_{p}_mag_pu@lag`` and its
+    ``{s}_{p}_ang_rad@lag`` (both needed) become ``…_re_pu@lag`` and ``…_im_pu@lag`` in the same
+    two places; other columns pass through. ``x`` is (rows, inputs); a new array is returned."""
+    names = list(names)
+    index = {n: k for k, n in enumerate(names)}
+    xa = np.asarray(x)
+    out = xa.astype(np.promote_types(xa.dtype, np.float32), copy=True)
+    new_names = list(names)
+    for k, name in enumerate(names):
+        base, sep, lag = name.partition("@")
+        if not base.endswith("_mag_pu"):
+            continue
+        partner = f"{base.removesuffix('_mag_pu')}_ang_rad{sep}{lag}"
+        if partner not in index:
+            raise ValueError(f"input '{name}' has no angle '{partner}' to make it rectangular")
+        j = index[partner]
+        mag, ang = xa[:, k], xa[:, j]
+        out[:, k], out[:, j] = mag * np.cos(ang), mag * np.sin(ang)
+        new_names[k] = name.replace("_mag_pu@", "_re_pu@")
+        new_names[j] = partner.replace("_ang_rad@", "_im_pu@")
+    orphans = [n for n in new_names if "_ang_rad@" in n]
+    if orphans:
+        raise ValueError(f"angle inputs {orphans[:3]} have no magnitude to make them rectangular")
+    return out, new_names
+
+
 def parse_input(name: str) -> tuple[str, int]:
     """``"i_tl1_a_mag_pu@t-2"`` → ``("i_tl1_a_mag_pu", 2)``; ``ValueError`` if not valid."""
     base, sep, suffix = name.partition("@")
-    if not sep or base not in COLUMNS:
+    if not sep or (base not in COLUMNS and base not in RECTANGULAR_COLUMNS):
         raise ValueError(f"input '{name}' is not COLUMN@t or COLUMN@t-k (k in 1..{MAX_LAG})")
     if suffix == "t":
         return base, 0

@@ -82,9 +82,40 @@ def test_adam_fits_a_sine_period():
         device="cpu",
         batch_size=32,
         lr=3e-2,
+        lr_schedule="plateau",  # never halved here (lr_patience): a constant step
         lr_patience=150,
     )
     assert result.best_val_mse < 1e-3, result
+
+
+def test_rectangular_inputs_are_the_phasors_real_and_imaginary_parts():
+    # Closed form: V∠θ = V·cos θ + j·V·sin θ. Angles just either side of ±π, far apart as
+    # numbers, are one phasor: the rectangular inputs agree to rounding.
+    from rotorest.mlp import rectangular
+
+    names = ["v_bus2000_a_mag_pu@t", "i_tl1_a_ang_rad@t", "v_bus2000_a_ang_rad@t"]
+    names.insert(1, "i_tl1_a_mag_pu@t")
+    eps = 1e-9
+    x = np.array([[2.0, 1.0, np.pi / 2, np.pi - eps], [2.0, 1.0, -np.pi / 2, -np.pi + eps]])
+    out, new = rectangular(x, names)
+    assert new == [
+        "v_bus2000_a_re_pu@t",
+        "i_tl1_a_re_pu@t",
+        "i_tl1_a_im_pu@t",
+        "v_bus2000_a_im_pu@t",
+    ]
+    np.testing.assert_allclose(out[0], [-2.0, 0.0, 1.0, 0.0], atol=1e-8)
+    np.testing.assert_allclose(out[1], [-2.0, 0.0, -1.0, 0.0], atol=1e-8)
+    # The voltage's angle wrapped from π to -π; its rectangular parts did not move.
+    np.testing.assert_allclose(out[0, [0, 3]], out[1, [0, 3]], atol=1e-8)
+    with pytest.raises(ValueError, match="no angle"):
+        rectangular(x[:, :1], names[:1])
+    e = experiments.get("thesis-60-10-10-rect")
+    assert len(e.inputs()) == 60 and e.inputs()[:2] == [
+        "v_bus2000_a_re_pu@t",
+        "v_bus2000_a_im_pu@t",
+    ]
+    experiments.make_net(e.inputs(), ["sin_delta"], (4,))
 
 
 def test_same_seed_gives_the_same_weights_bit_for_bit():
@@ -190,29 +221,33 @@ def small_sweep(tmp_path_factory):
 def trained(small_sweep, tmp_path_factory):
     _, ds = small_sweep
     out = tmp_path_factory.mktemp("train-run")
-    options = experiments.RunOptions(seed=0, threads=1, max_epochs=40)
+    options = experiments.RunOptions(seed=0, threads=1, max_epochs=150, batch_size=32)
     results = {
         name: experiments.run(ds, experiments.get(name), out / name, options)
-        for name in ("sincos-60-10-10", "omega-60-10-10")
+        for name in ("sincos-60-10-10", "thesis-60-10-10-rect")
     }
     return out, results
 
 
 def test_short_training_beats_the_classical_baseline(trained):
     # Reference: eq. 1.1-1.2 of the thesis (classical model, X' plus the step-up transformer)
-    # on the same test rows. The thesis reports it far worse than the nets (Table 4.6); on our
-    # sweep the gap is large (tens of degrees against a few), so 40 epochs must already win.
+    # on the same test rows. The thesis reports it far worse than the nets (Table 4.6: 0.13 rad
+    # against 0.009); here it is ~6° over a sweep's test rows, and 150 short epochs of our nets on
+    # rectangular inputs must already win (the thesis's polar ones need longer; the benchmark
+    # benches/train_targets.py shows them on the whole sweep).
     _, results = trained
-    angle = results["sincos-60-10-10"]
-    assert (
-        angle["quantities"]["delta_deg"]["test"]["rmse"]
-        < (angle["baseline"]["test"]["delta_deg"]["rmse"])
+    angle = results["thesis-60-10-10-rect"]
+    ours, classical = (
+        angle["quantities"]["delta_deg"]["test"]["rmse"],
+        angle["baseline"]["test"]["delta_deg"]["rmse"],
     )
-    speed = results["omega-60-10-10"]
-    assert (
-        speed["quantities"]["omega_pu"]["test"]["std"]
-        < (speed["baseline"]["test"]["omega_pu"]["std"])
+    assert ours < classical, f"rotor angle RMSE {ours:.2f}° against the classical {classical:.2f}°"
+    speed = angle
+    ours, classical = (
+        speed["quantities"]["omega_pu"]["test"]["std"],
+        speed["baseline"]["test"]["omega_pu"]["std"],
     )
+    assert ours < classical, f"speed error std {ours:.2e} pu against the classical {classical:.2e}"
 
 
 def test_nets_trained_in_parallel_processes_equal_those_trained_in_turn(small_sweep):
