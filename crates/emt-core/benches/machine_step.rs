@@ -1,8 +1,14 @@
 //! Time per machine step (injection + accept_voltage: stator, rotor, swing equation, exciter,
-//! governor), with the classical machine's step as the baseline in the same run.
+//! governor), with the classical machine's step as the baseline in the same run. Measured in
+//! the benchmarking thread's CPU time (as `benches/step.rs`), so that figures from the shared,
+//! loaded machine measure the code rather than the run queue.
 //!
 //! `cargo bench -p emt-core --bench machine_step`
 
+#[path = "support/cpu_time.rs"]
+mod cpu_time;
+
+use cpu_time::ThreadCpu;
 use criterion::{Criterion, criterion_group, criterion_main};
 use emt_core::control::exciter::ExciterParams;
 use emt_core::control::governor::GovernorParams;
@@ -35,7 +41,12 @@ fn voltages(base: &MachineBase, op: &OperatingPoint) -> Vec<[f64; 3]> {
         .collect()
 }
 
-fn bench_device<D: NortonDevice>(c: &mut Criterion, name: &str, mut d: D, v: &[[f64; 3]]) {
+fn bench_device<D: NortonDevice>(
+    c: &mut Criterion<ThreadCpu>,
+    name: &str,
+    mut d: D,
+    v: &[[f64; 3]],
+) {
     let mut k = 0usize;
     let mut t = 0.0;
     c.bench_function(name, |b| {
@@ -49,7 +60,7 @@ fn bench_device<D: NortonDevice>(c: &mut Criterion, name: &str, mut d: D, v: &[[
     });
 }
 
-fn machines(c: &mut Criterion) {
+fn machines(c: &mut Criterion<ThreadCpu>) {
     let base = MachineBase {
         s_base_va: 555e6,
         v_base_ll_v: 24e3,
@@ -129,5 +140,9 @@ fn machines(c: &mut Criterion) {
     );
 }
 
-criterion_group!(benches, machines);
+criterion_group! {
+    name = benches;
+    config = Criterion::default().with_measurement(ThreadCpu);
+    targets = machines
+}
 criterion_main!(benches);

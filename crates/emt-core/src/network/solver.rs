@@ -859,14 +859,24 @@ impl NodalSolver {
             .zip(self.branch_h[n..].chunks_exact_mut(3))
             .zip(self.currents[n..].chunks_exact_mut(3));
         for (((kind, v), h), i_out) in per_branch {
-            let g = match kind {
-                BranchKind::Rl { g, .. } | BranchKind::G { g } => g,
-                BranchKind::C { gc } => gc,
+            // `G·v` serves both the current and the next history (`trapezoidal_history`'s
+            // forms, written out so the product is computed once).
+            let (v, h_now) = ([v[0], v[1], v[2]], [h[0], h[1], h[2]]);
+            let (i, next_h) = match kind {
+                BranchKind::Rl { g, g_amr, .. } => {
+                    let gv = mv3(g, &v);
+                    let i = add3(gv, h_now);
+                    (i, add3(gv, mv3(g_amr, &i)))
+                }
+                BranchKind::C { gc } => {
+                    let gv = mv3(gc, &v);
+                    let i = add3(gv, h_now);
+                    (i, [-gv[0] - i[0], -gv[1] - i[1], -gv[2] - i[2]])
+                }
+                BranchKind::G { g } => (add3(mv3(g, &v), h_now), [0.0; 3]),
             };
-            let v = [v[0], v[1], v[2]];
-            let i = add3(mv3(g, &v), [h[0], h[1], h[2]]);
             i_out.copy_from_slice(&i);
-            h.copy_from_slice(&trapezoidal_history(kind, &v, &i));
+            h.copy_from_slice(&next_h);
         }
         let base = self.currents.len() - self.switches.len();
         for (k, s) in self.switches.iter_mut().enumerate() {
