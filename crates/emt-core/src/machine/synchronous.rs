@@ -304,7 +304,7 @@ impl SynchronousMachine {
     }
 
     /// Saturation currents (d, q) for air-gap fluxes ψad, ψaq and stator current id.
-    #[inline]
+    #[inline(always)]
     fn saturation_currents(&self, psi_ad: f64, psi_aq: f64, id: f64) -> (f64, f64) {
         let curve = &self.circuit.saturation;
         match self.saturation {

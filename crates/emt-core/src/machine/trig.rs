@@ -49,12 +49,17 @@ pub(crate) fn sin_cos(theta_rad: f64) -> (f64, f64) {
     let k = t - ROUND_MAGIC;
     let r = (theta_rad - k * PIO2_HI) - k * PIO2_LO;
     let z = r * r;
-    let s = r + z * r * (S1 + z * (S2 + z * (S3 + z * (S4 + z * (S5 + z * S6)))));
+    // The polynomials in Estrin's form (pairs, then z² and z⁴) rather than Horner's: the
+    // same terms with a dependency chain of 4 products instead of 6, and the rotor angle's
+    // sin/cos is on the critical path of every machine step.
+    let (z2, z4) = (z * z, (z * z) * (z * z));
+    let ps = (S1 + z * S2) + z2 * (S3 + z * S4) + z4 * (S5 + z * S6);
+    let s = r + z * r * ps;
     // cos r = 1 − z/2 + z²·p(z), summed as fdlibm does so that 1 − z/2 loses nothing.
+    let pc = (C1 + z * C2) + z2 * (C3 + z * C4) + z4 * (C5 + z * C6);
     let hz = 0.5 * z;
     let w = 1.0 - hz;
-    let c =
-        w + (((1.0 - w) - hz) + z * z * (C1 + z * (C2 + z * (C3 + z * (C4 + z * (C5 + z * C6))))));
+    let c = w + (((1.0 - w) - hz) + z2 * pc);
     match quadrant {
         0 => (s, c),
         1 => (c, -s),
