@@ -159,7 +159,7 @@ pub(crate) fn scale4_f32(
 mod sse {
     use core::arch::x86_64::{
         __m128, _mm_add_ps, _mm_add_ss, _mm_cvtss_f32, _mm_div_ps, _mm_loadu_ps, _mm_max_ps,
-        _mm_min_ps, _mm_movehl_ps, _mm_mul_ps, _mm_set_ss, _mm_set1_ps, _mm_shuffle_ps,
+        _mm_min_ps, _mm_movehl_ps, _mm_mul_ps, _mm_set_ps, _mm_set_ss, _mm_set1_ps, _mm_shuffle_ps,
         _mm_storeu_ps, _mm_sub_ps,
     };
 
@@ -286,7 +286,7 @@ mod sse {
         _mm_div_ps(p, q)
     }
 
-    /// tanh of every element, four at a time, the remainder by the scalar form.
+    /// tanh of every element, four at a time.
     #[inline(always)]
     pub(crate) fn tanh_f32_in_place(v: &mut [f32]) {
         // SAFETY: as in `dot_f32`, SSE2 is enabled for the whole build.
@@ -296,12 +296,22 @@ mod sse {
     #[target_feature(enable = "sse2")]
     #[inline]
     fn tanh_layer(v: &mut [f32]) {
-        let (chunks, rest) = v.as_chunks_mut::<4>();
+        let (chunks, rest) = v.as_chunks_mut::<LANES>();
         for c in chunks {
             store(tanh4(load(c)), c);
         }
-        for y in rest {
-            *y = crate::real::tanh_f32(*y);
+        if !rest.is_empty() {
+            // One four-lane tanh for the last one to three units (the unused lanes compute
+            // tanh 0), rather than up to three scalar ones with a division each.
+            let lane = |i: usize| rest.get(i).copied().unwrap_or(0.0);
+            let mut t = [0.0; LANES];
+            store(
+                tanh4(_mm_set_ps(lane(3), lane(2), lane(1), lane(0))),
+                &mut t,
+            );
+            for (y, t) in rest.iter_mut().zip(t) {
+                *y = t;
+            }
         }
     }
 }
