@@ -1,6 +1,7 @@
 """The training targets of issue 7 on the default sweep: trains the 60-10-10 sin δ, cos δ and ω
 nets on the learning split, fed the thesis's polar phasors (``thesis-60-10-10``) and the same
-phasors in rectangular form (``thesis-60-10-10-rect``), two nets at once by default, and prints
+phasors in rectangular form (``thesis-60-10-10-rect``), and our one-net estimator
+(``multi-rect-90-32-32``), two nets at once by default, and prints
 the test-split figures beside the thesis's and the classical baseline's, with the wall times of
 loading + table building and of training.
 
@@ -24,8 +25,9 @@ THESIS_DELTA_DEG = 3.73
 THESIS_OMEGA_STD_PU = 1.69e-3
 TARGET_DELTA_DEG = 1.0
 TARGET_OMEGA_STD_PU = 5e-4
-# The thesis's 60-10-10 nets on its polar inputs, and the same nets on rectangular ones.
-DEFAULT_EXPERIMENTS = ("thesis-60-10-10", "thesis-60-10-10-rect")
+# The thesis's 60-10-10 nets on its polar inputs, the same nets on rectangular ones, and our
+# best estimator (one 90-32-32 net for the three outputs, rectangular inputs).
+DEFAULT_EXPERIMENTS = ("thesis-60-10-10", "thesis-60-10-10-rect", "multi-rect-90-32-32")
 
 
 def main() -> None:

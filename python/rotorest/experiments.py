@@ -187,6 +187,16 @@ _BASE: list[Experiment] = [
         thesis={"delta_deg.test.std": 3.73, "omega_pu.test.std": 1.69e-3},
     ),
     Experiment(
+        "multi-rect-90-32-32",
+        "one net for sin δ, cos δ and ω from the rectangular phasors at t, t-1, t-2 (ours): the "
+        "best estimator we have trained, and one net for mlp-infer to run",
+        (NetSpec("rotor", ("sin_delta", "cos_delta", "omega_pu"), (32, 32)),),
+        lags=(0, 1, 2),
+        form="rectangular",
+        max_epochs=200,
+        patience=30,
+    ),
+    Experiment(
         "ahead-60-8-8-60-15-5",
         "δ (sin, cos; 60-8-8) and ω (60-15-5) one cycle ahead",
         (
