@@ -41,14 +41,75 @@ pub const COLUMNS: [&str; COLUMN_COUNT] = [
     "i_load_c_ang_rad",
 ];
 
+/// The same phasors in rectangular form, derived by the estimator from each pushed report:
+/// `RECT_COLUMNS[c]` is `COLUMNS[c]` with `_mag_pu` → `_re_pu` (mag·cos ang) and `_ang_rad` →
+/// `_im_pu` (mag·sin ang). A net may read them like the polar columns, at any lag; they do not
+/// jump when an angle wraps at ±π, which is why they train better.
+pub const RECT_COLUMNS: [&str; COLUMN_COUNT] = [
+    "v_bus2000_a_re_pu",
+    "v_bus2000_a_im_pu",
+    "v_bus2000_b_re_pu",
+    "v_bus2000_b_im_pu",
+    "v_bus2000_c_re_pu",
+    "v_bus2000_c_im_pu",
+    "i_tl1_a_re_pu",
+    "i_tl1_a_im_pu",
+    "i_tl1_b_re_pu",
+    "i_tl1_b_im_pu",
+    "i_tl1_c_re_pu",
+    "i_tl1_c_im_pu",
+    "i_tl2_a_re_pu",
+    "i_tl2_a_im_pu",
+    "i_tl2_b_re_pu",
+    "i_tl2_b_im_pu",
+    "i_tl2_c_re_pu",
+    "i_tl2_c_im_pu",
+    "i_tl3_a_re_pu",
+    "i_tl3_a_im_pu",
+    "i_tl3_b_re_pu",
+    "i_tl3_b_im_pu",
+    "i_tl3_c_re_pu",
+    "i_tl3_c_im_pu",
+    "i_load_a_re_pu",
+    "i_load_a_im_pu",
+    "i_load_b_re_pu",
+    "i_load_b_im_pu",
+    "i_load_c_re_pu",
+    "i_load_c_im_pu",
+];
+
+/// Values the estimator keeps per report: the 30 pushed polar quantities, then the 30
+/// rectangular ones derived from them (computed only when the model reads one).
+pub const ROW_WIDTH: usize = 2 * COLUMN_COUNT;
+
 /// Deepest lag a name may carry (`@t-99`).
 pub const MAX_LAG: usize = 99;
 
-/// One input of a net: a report column `lag` reports ago.
+/// One input of a net: a column `lag` reports ago. `column` < 30 is `COLUMNS[column]`;
+/// 30 ≤ `column` < 60 is `RECT_COLUMNS[column − 30]` (the estimator's row layout, [`ROW_WIDTH`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Tap {
     pub column: u8,
     pub lag: u8,
+}
+
+impl Tap {
+    /// Whether the tap reads a derived rectangular column.
+    pub fn is_rectangular(self) -> bool {
+        usize::from(self.column) >= COLUMN_COUNT
+    }
+
+    /// Bits of the pushed (polar) columns this tap's value comes from: its own column, or both
+    /// the magnitude and the angle of a rectangular part.
+    pub fn polar_mask(self) -> u32 {
+        let c = u32::from(self.column);
+        if self.is_rectangular() {
+            let mag = (c - COLUMN_COUNT as u32) & !1;
+            0b11 << mag
+        } else {
+            1 << c
+        }
+    }
 }
 
 /// What a net output is.
@@ -134,6 +195,7 @@ pub fn parse_input(name: &str) -> Result<Tap, NameError> {
     let (base, offset) = split_offset(name)?;
     let column = COLUMNS
         .iter()
+        .chain(&RECT_COLUMNS)
         .position(|c| *c == base)
         .ok_or(NameError::UnknownColumn)?;
     let lag = match offset {
@@ -188,7 +250,19 @@ mod tests {
                 lag: 99
             })
         );
+        assert_eq!(
+            parse_input("v_bus2000_a_re_pu@t"),
+            Ok(Tap { column: 30, lag: 0 })
+        );
+        assert_eq!(
+            parse_input("i_load_c_im_pu@t-2"),
+            Ok(Tap { column: 59, lag: 2 })
+        );
         for bad in [
+            "i_tl1_a_re_pu",
+            "i_tl1_a_re_pu@t+1",
+            "i_tl1_a_re_rad@t",
+            "i_tl1_a_im_rad@t",
             "i_tl1_a_mag_pu",
             "i_tl1_a_mag_pu@t+1",
             "i_tl1_a_mag_pu@t-0",
@@ -213,7 +287,27 @@ mod tests {
                 parse_input(alloc_free_concat(c, "@t-1").as_str()).map(|t| t.column),
                 Ok(i as u8)
             );
+            assert_eq!(
+                parse_input(alloc_free_concat(RECT_COLUMNS[i], "@t-1").as_str()).map(|t| t.column),
+                Ok((COLUMN_COUNT + i) as u8)
+            );
+            // Each rectangular name is its polar column's, renamed as docs/model-format.md says.
+            let renamed = c.replace("_mag_pu", "_re_pu").replace("_ang_rad", "_im_pu");
+            assert_eq!(RECT_COLUMNS[i], renamed);
         }
+    }
+
+    #[test]
+    fn rectangular_taps_depend_on_their_phasors_magnitude_and_angle() {
+        // Reference: docs/model-format.md, re = mag·cos(ang), im = mag·sin(ang) of one phasor.
+        let tap = |name: &str| parse_input(name).unwrap();
+        let bits = |cols: &[usize]| cols.iter().fold(0u32, |m, &c| m | 1 << c);
+        assert_eq!(tap("v_bus2000_a_re_pu@t").polar_mask(), bits(&[0, 1]));
+        assert_eq!(tap("v_bus2000_a_im_pu@t").polar_mask(), bits(&[0, 1]));
+        assert_eq!(tap("i_load_c_im_pu@t-3").polar_mask(), bits(&[28, 29]));
+        assert_eq!(tap("i_tl2_b_ang_rad@t").polar_mask(), bits(&[15]));
+        assert!(!tap("i_tl2_b_ang_rad@t").is_rectangular());
+        assert!(tap("i_tl2_b_re_pu@t").is_rectangular());
     }
 
     fn alloc_free_concat(a: &str, b: &str) -> crate::short_str::Name {

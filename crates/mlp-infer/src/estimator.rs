@@ -1,6 +1,6 @@
 //! The streaming estimator: report history, nets, and δ unwrapped across reports.
 
-use crate::columns::{COLUMN_COUNT, COLUMNS, OutputId, Report};
+use crate::columns::{COLUMN_COUNT, COLUMNS, OutputId, ROW_WIDTH, Report};
 use crate::error::{LoadError, PushError};
 use crate::header::SafeTensors;
 use crate::nets::{NETS_KEY, NetSet};
@@ -67,12 +67,18 @@ fn wrap<T: Real>(d: T) -> T {
     }
 }
 
+/// One report as the nets read it: the 30 pushed polar quantities, then their 30 rectangular
+/// parts (derived only when the model reads them; zeros otherwise).
+type Row<T> = [Report<T>; 2];
+
 /// The last `D` reports, newest first, readable as one flat window without modular arithmetic:
 /// each report is written twice, at rows `p` and `p + D` of `2D` rows, with `p` stepping down, so
 /// rows `p .. p + D` are always the last `D` reports in order (the report `lag` ago at `p + lag`).
+/// Keeping the rectangular parts in the row beside the polar ones computes them once per report
+/// (not per net or per lag) and lets a net's taps mix both forms in its runs.
 #[derive(Debug, Clone)]
 struct History<T, const D: usize> {
-    rows: [[Report<T>; D]; 2],
+    rows: [[Row<T>; D]; 2],
     /// Row of the newest report.
     p: usize,
     /// Reports held (≤ D).
@@ -82,23 +88,31 @@ struct History<T, const D: usize> {
 impl<T: Real, const D: usize> History<T, D> {
     fn new() -> Self {
         History {
-            rows: [[[T::ZERO; COLUMN_COUNT]; D]; 2],
+            rows: [[[[T::ZERO; COLUMN_COUNT]; 2]; D]; 2],
             p: 0,
             filled: 0,
         }
     }
 
-    fn push(&mut self, report: &Report<T>) {
+    /// Stores `report`, and its rectangular parts if `rectangular` (the model reads some).
+    #[inline(always)]
+    fn push(&mut self, report: &Report<T>, rectangular: bool) {
         self.p = if self.p == 0 { D - 1 } else { self.p - 1 };
-        self.rows[0][self.p] = *report;
-        self.rows[1][self.p] = *report;
+        let [first, second] = &mut self.rows;
+        let (a, b) = (&mut first[self.p], &mut second[self.p]);
+        a[0] = *report;
+        b[0] = *report;
+        if rectangular {
+            T::polar_to_rect(report, &mut a[1]);
+            b[1] = a[1];
+        }
         self.filled = (self.filled + 1).min(D);
     }
 
-    /// The last `D` reports flattened, newest first.
+    /// The last `D` reports flattened, newest first, [`ROW_WIDTH`] values each.
     fn window(&self) -> &[T] {
-        let flat = self.rows.as_flattened().as_flattened();
-        &flat[self.p * COLUMN_COUNT..(self.p + D) * COLUMN_COUNT]
+        let flat = self.rows.as_flattened().as_flattened().as_flattened();
+        &flat[self.p * ROW_WIDTH..(self.p + D) * ROW_WIDTH]
     }
 }
 
@@ -111,8 +125,11 @@ pub struct Estimator<T, N, const D: usize> {
     loaded: bool,
     /// Reports needed before the first estimate: deepest lag + 1.
     needed: usize,
-    /// Bit c set when column c feeds some net; only those are checked for NaN/inf.
+    /// Bit c set when pushed column c feeds some net (directly, or through a rectangular part
+    /// of its phasor); only those are checked for NaN/inf.
     used_columns: u32,
+    /// Some net reads a rectangular column, so each report's are derived on push.
+    rectangular: bool,
     has: [bool; OutputId::COUNT],
     delta: Unwrap<T>,
     delta_next: Unwrap<T>,
@@ -128,6 +145,7 @@ impl<T: Real, N: NetSet<T>, const D: usize> Estimator<T, N, D> {
             loaded: false,
             needed: 1,
             used_columns: 0,
+            rectangular: false,
             has: [false; OutputId::COUNT],
             delta: Unwrap::default(),
             delta_next: Unwrap::default(),
@@ -192,12 +210,15 @@ impl<T: Real, N: NetSet<T>, const D: usize> Estimator<T, N, D> {
         }
         let mut used = 0u32;
         let mut deepest = 0usize;
+        let mut rectangular = false;
         self.nets.for_each_tap(&mut |t| {
-            used |= 1 << t.column;
+            used |= t.polar_mask();
+            rectangular |= t.is_rectangular();
             deepest = deepest.max(usize::from(t.lag));
         });
         self.has = has;
         self.used_columns = used;
+        self.rectangular = rectangular;
         self.needed = deepest + 1;
         self.loaded = true;
         self.reset();
@@ -228,9 +249,12 @@ impl<T: Real, N: NetSet<T>, const D: usize> Estimator<T, N, D> {
     }
 
     /// Takes one PMU report (columns in the order of [`COLUMNS`]). `Ok(None)` while fewer than
-    /// [`reports_needed`](Self::reports_needed) consecutive good reports are held.
+    /// [`reports_needed`](Self::reports_needed) consecutive good reports are held. If the model
+    /// reads rectangular columns ([`RECT_COLUMNS`](crate::RECT_COLUMNS)), they are derived here,
+    /// once per report.
     ///
-    /// A non-finite input the model uses is an error and restarts the lag history (the lags would
+    /// A non-finite input the model uses (a magnitude or angle, for a rectangular part) is an
+    /// error and restarts the lag history (the lags would
     /// otherwise skip a report); a non-finite net output is an error and leaves δ's unwrap state
     /// untouched. Never allocates.
     pub fn push(&mut self, report: &Report<T>) -> Result<Option<Estimate<T>>, PushError> {
@@ -254,7 +278,7 @@ impl<T: Real, N: NetSet<T>, const D: usize> Estimator<T, N, D> {
                 }
             }
         }
-        self.history.push(report);
+        self.history.push(report, self.rectangular);
         if self.history.filled < self.needed {
             return Ok(None);
         }

@@ -50,9 +50,11 @@ mod short_str;
 mod simd;
 #[doc(hidden)]
 pub mod testing;
+mod trig;
 
 pub use columns::{
-    COLUMN_COUNT, COLUMNS, MAX_LAG, OutputId, Quantity, Report, Tap, parse_input, parse_output,
+    COLUMN_COUNT, COLUMNS, MAX_LAG, OutputId, Quantity, RECT_COLUMNS, ROW_WIDTH, Report, Tap,
+    parse_input, parse_output,
 };
 pub use error::{LoadError, PushError};
 pub use estimator::{Estimate, Estimator, FORMAT_NAME, FORMAT_VERSION};

@@ -2,7 +2,7 @@
 //! model), and [`BoundedNet`] with runtime sizes under a compiled capacity (for bindings that must
 //! take whatever model they are given).
 
-use crate::columns::{COLUMN_COUNT, OutputId, Quantity, Tap};
+use crate::columns::{OutputId, Quantity, ROW_WIDTH, Tap};
 use crate::error::LoadError;
 use crate::header::SafeTensors;
 use crate::load::{Io, Storage, load_net};
@@ -18,8 +18,9 @@ pub trait Net<T: Real> {
     fn load(&mut self, file: &SafeTensors<'_>, name: &str, depth: usize) -> Result<(), LoadError>;
     fn taps(&self) -> &[Tap];
     fn outputs(&self) -> &[OutputId];
-    /// Runs the net on `window`, the last reports newest first and flattened (the report `lag`
-    /// ago is `window[lag * 30..][..30]`), writing each output into `out[OutputId::index()]`.
+    /// Runs the net on `window`, the last reports newest first and flattened, each as a row of
+    /// [`ROW_WIDTH`] (the report `lag` ago is `window[lag * 60..][..60]`: its 30 polar columns,
+    /// then the 30 rectangular ones), writing each output into `out[OutputId::index()]`.
     fn evaluate(&self, window: &[T], out: &mut [T; OutputId::COUNT]);
 
     /// The per-tap `(min, gain)` input scaling, for [`NetSet`](crate::NetSet) to tell whether
@@ -93,7 +94,8 @@ const PLACEHOLDER: OutputId = OutputId {
 };
 
 /// Contiguous stretches of taps: `len` inputs from `window[src..]` to `x[dst..]`. The thesis
-/// layout (30 columns at t, then at t−2) is two runs, so gathering is two copies.
+/// layout (30 columns at t, then at t−2, polar or rectangular) is two runs, so gathering is two
+/// copies.
 #[derive(Debug, Clone, Copy, Default)]
 struct Run {
     src: u16,
@@ -210,7 +212,7 @@ fn transpose_in_place<T: Copy>(m: &mut [T], rows: usize, cols: usize) {
 
 /// Flat window index of a tap.
 fn flat_index(tap: Tap) -> u16 {
-    u16::from(tap.lag) * COLUMN_COUNT as u16 + u16::from(tap.column)
+    u16::from(tap.lag) * ROW_WIDTH as u16 + u16::from(tap.column)
 }
 
 /// A dense layer of `IN` inputs and `OUT` outputs. Wide layers (the 60-input first layers) keep
@@ -774,7 +776,7 @@ mod tests {
 
     #[test]
     fn gather_gives_the_bits_of_scaling_each_input_alone() {
-        // Reference: docs/model-format.md, input i is (window[lag·30 + column] − min)·gain − 1,
+        // Reference: docs/model-format.md, input i is (window[lag·60 + column] − min)·gain − 1,
         // computed here one input at a time in the same f32 operations, so the bound is exact
         // equality. Runs of every length 1..=13 (blocks of four, an overlapping last block, and
         // runs shorter than a block), in the thesis layout and scrambled.

@@ -3,7 +3,8 @@
 use core::fmt::Debug;
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
-use crate::simd;
+use crate::columns::Report;
+use crate::{simd, trig};
 
 mod sealed {
     pub trait Sealed {}
@@ -55,6 +56,10 @@ pub trait Real:
     /// `t = (f − lo)·gain − 1` lane by lane (an input scaled to [−1, 1]); one SSE2 register for
     /// `f32` on x86-64, the same bits everywhere.
     fn scale4(t: &mut [Self; 4], f: &[Self; 4], lo: &[Self; 4], gain: &[Self; 4]);
+    /// The rectangular parts of a report's phasors, in the order of
+    /// [`RECT_COLUMNS`](crate::RECT_COLUMNS): re = mag·cos(ang), im = mag·sin(ang). `f32` uses
+    /// polynomial sin/cos within 1e-6 of exact (see `trig`), `f64` libm's.
+    fn polar_to_rect(polar: &Report<Self>, rect: &mut Report<Self>);
 }
 
 impl Real for f32 {
@@ -111,6 +116,10 @@ impl Real for f32 {
     #[inline(always)]
     fn scale4(t: &mut [Self; 4], f: &[Self; 4], lo: &[Self; 4], gain: &[Self; 4]) {
         simd::scale4_f32(t, f, lo, gain)
+    }
+    #[inline(always)]
+    fn polar_to_rect(polar: &Report<Self>, rect: &mut Report<Self>) {
+        trig::polar_to_rect_f32(polar, rect)
     }
 }
 
@@ -170,6 +179,10 @@ impl Real for f64 {
     #[inline(always)]
     fn scale4(t: &mut [Self; 4], f: &[Self; 4], lo: &[Self; 4], gain: &[Self; 4]) {
         simd::scale4_portable(t, f, lo, gain)
+    }
+    #[inline(always)]
+    fn polar_to_rect(polar: &Report<Self>, rect: &mut Report<Self>) {
+        trig::polar_to_rect_f64(polar, rect)
     }
 }
 

@@ -3,7 +3,7 @@
 
 use core::fmt::Write;
 
-use crate::columns::{COLUMNS, MAX_LAG};
+use crate::columns::{COLUMNS, MAX_LAG, RECT_COLUMNS};
 
 /// One net to write.
 #[derive(Debug, Clone, Copy)]
@@ -24,6 +24,8 @@ pub struct NetSpec<'a> {
     pub params: Option<&'a [f64]>,
     /// Every input and output range [−1, 1], so scaling is the identity.
     pub unit_ranges: bool,
+    /// The `lags` layout reads `RECT_COLUMNS` (range ±2.2) instead of `COLUMNS`.
+    pub rectangular: bool,
 }
 
 impl<'a> NetSpec<'a> {
@@ -44,6 +46,7 @@ impl<'a> NetSpec<'a> {
             inputs: None,
             params: None,
             unit_ranges: false,
+            rectangular: false,
         }
     }
 }
@@ -142,10 +145,16 @@ pub fn write_model(
                     .copied()
                     .unwrap_or(MAX_LAG + 1);
                 let sep = if i > 0 { "," } else { "" };
-                if lag == 0 {
-                    write!(w, "{sep}{}@t", COLUMNS[i % COLUMNS.len()])?;
+                let columns = if n.rectangular {
+                    &RECT_COLUMNS
                 } else {
-                    write!(w, "{sep}{}@t-{lag}", COLUMNS[i % COLUMNS.len()])?;
+                    &COLUMNS
+                };
+                let column = columns[i % columns.len()];
+                if lag == 0 {
+                    write!(w, "{sep}{column}@t")?;
+                } else {
+                    write!(w, "{sep}{column}@t-{lag}")?;
                 }
             }
             Ok(())
@@ -232,6 +241,8 @@ pub fn write_model(
             let ang = COLUMNS[i % COLUMNS.len()].ends_with("_ang_rad");
             data.put(if unit {
                 -1.0
+            } else if n.rectangular {
+                -2.2
             } else if ang {
                 -3.2
             } else {
@@ -242,6 +253,8 @@ pub fn write_model(
             let ang = COLUMNS[i % COLUMNS.len()].ends_with("_ang_rad");
             data.put(if unit {
                 1.0
+            } else if n.rectangular {
+                2.2
             } else if ang {
                 3.2
             } else {
@@ -310,6 +323,15 @@ pub fn thesis_specs() -> [NetSpec<'static>; 3] {
         ),
         NetSpec::new("omega", &[60, 10, 10, 1], &THESIS_LAGS, &["omega_pu"], 3),
     ]
+}
+
+/// [`thesis_specs`] on rectangular inputs (`RECT_COLUMNS` at t and t−2), as the
+/// `thesis-60-10-10-rect` experiment of `rotorest` trains them.
+pub fn thesis_rect_specs() -> [NetSpec<'static>; 3] {
+    thesis_specs().map(|n| NetSpec {
+        rectangular: true,
+        ..n
+    })
 }
 
 struct SliceWriter<'a> {

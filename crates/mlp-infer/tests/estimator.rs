@@ -21,54 +21,6 @@ type Thesis64 = Estimator<
     3,
 >;
 
-/// The evaluation of docs/model-format.md written out independently, in f64 with libm's tanh,
-/// reading the tensors by name: the reference the compiled nets are checked against.
-fn reference_net(file: &SafeTensors<'_>, net: &str, x: &[f64]) -> Vec<f64> {
-    let t = |n: &str| file.tensor(&format!("{net}.{n}")).unwrap();
-    let vec = |n: &str| {
-        let v = t(n);
-        (0..v.shape.dims().iter().product::<u64>() as usize)
-            .map(|i| v.get(i).unwrap())
-            .collect::<Vec<_>>()
-    };
-    let (lo, hi) = (vec("input_min"), vec("input_max"));
-    let mut h: Vec<f64> = x
-        .iter()
-        .zip(lo.iter().zip(&hi))
-        .map(|(&x, (&lo, &hi))| {
-            if hi > lo {
-                (x - lo) * (2.0 / (hi - lo)) - 1.0
-            } else {
-                -1.0
-            }
-        })
-        .collect();
-    let mut k = 0;
-    while file.tensor(&format!("{net}.layers.{k}.weight")).is_ok() {
-        let w = t(&format!("layers.{k}.weight"));
-        let b = vec(&format!("layers.{k}.bias"));
-        let (rows, cols) = (w.shape.dims()[0] as usize, w.shape.dims()[1] as usize);
-        let last = file
-            .tensor(&format!("{net}.layers.{}.weight", k + 1))
-            .is_err();
-        h = (0..rows)
-            .map(|r| {
-                let s = b[r]
-                    + (0..cols)
-                        .map(|c| w.get(r * cols + c).unwrap() * h[c])
-                        .sum::<f64>();
-                if last { s } else { s.tanh() }
-            })
-            .collect();
-        k += 1;
-    }
-    let (lo, hi) = (vec("output_min"), vec("output_max"));
-    h.iter()
-        .zip(lo.iter().zip(&hi))
-        .map(|(&y, (&lo, &hi))| (y + 1.0) * ((hi - lo) / 2.0) + lo)
-        .collect()
-}
-
 fn thesis_inputs(k: usize) -> Vec<f64> {
     // Inputs at t then t-2 (THESIS_LAGS), each the 30 columns.
     let now = common::report(k);
@@ -105,9 +57,9 @@ fn fixed_bounded_and_f64_nets_match_independent_f64_reference() {
         }
         let (a, b, c) = (a.unwrap(), b.unwrap(), c.unwrap());
         let x = thesis_inputs(k);
-        let s = reference_net(&file, "sin_delta", &x)[0];
-        let co = reference_net(&file, "cos_delta", &x)[0];
-        let om = reference_net(&file, "omega", &x)[0];
+        let s = common::reference_net(&file, "sin_delta", &x)[0];
+        let co = common::reference_net(&file, "cos_delta", &x)[0];
+        let om = common::reference_net(&file, "omega", &x)[0];
         let raw = s.atan2(co);
         let wrap = |d: f64| {
             (d + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
