@@ -307,7 +307,8 @@ class Dataset:
 
         - ``inputs``: PMU columns (default :data:`rotorest.COLUMNS`, Table 5.12's 30), each taken
           at every lag of ``lags`` (in reports: ``(0, 1, 2)`` is the thesis's t, t-1, t-2; the
-          default ``(0, 2)`` its 60-input nets).
+          default ``(0, 2)`` its 60-input nets). For the phasors' real and imaginary parts
+          instead, pass the table through :func:`rotorest.mlp.rectangular`.
         - ``targets``: ``sin_delta``, ``cos_delta``, ``omega_pu``, ``delta_rad`` at t, or ``k``
           reports ahead written ``"omega_pu@t+1"``; ``horizon`` is the lead of targets written
           without ``@``. δ is unwrapped (never folded to ±π); sin/cos are of that δ.
