@@ -14,7 +14,7 @@ use std::time::Instant;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use mlp_infer::header::SafeTensors;
-use mlp_infer::testing::{NetSpec, THESIS_LAGS, thesis_specs, write_model};
+use mlp_infer::testing::{NetSpec, THESIS_LAGS, thesis_rect_specs, thesis_specs, write_model};
 use mlp_infer::{BoundedNets, COLUMN_COUNT, Estimator, Mlp2, Report};
 
 type Net = Mlp2<f32, 60, 10, 10, 1>;
@@ -167,7 +167,11 @@ fn bench(c: &mut Criterion) {
         &["sin_delta", "cos_delta", "omega_pu"],
         7,
     )]);
+    // The same three nets on rectangular inputs: the difference from `three_60_10_10_f32` is the
+    // cost of deriving the 30 re/im parts of each report.
+    let rect_bytes = model(&thesis_rect_specs());
     let mut three = Three::from_safetensors(&three_bytes).expect("valid");
+    let mut rect = Three::from_safetensors(&rect_bytes).expect("valid");
     let mut multi = Multi::from_safetensors(&multi_bytes).expect("valid");
     let mut three64 = Three64::from_safetensors(&three_bytes).expect("valid");
     let mut bounded = Bounded::from_safetensors(&three_bytes).expect("valid");
@@ -215,6 +219,12 @@ fn bench(c: &mut Criterion) {
             black_box(three.push(black_box(&rs[i])))
         })
     });
+    g.bench_function("three_60_10_10_rect_f32", |b| {
+        b.iter(|| {
+            i = (i + 1) & 1023;
+            black_box(rect.push(black_box(&rs[i])))
+        })
+    });
     g.bench_function("multi_60_10_10_3_f32", |b| {
         b.iter(|| {
             i = (i + 1) & 1023;
@@ -246,6 +256,12 @@ fn bench(c: &mut Criterion) {
             "three_60_10_10_f32",
             percentiles(|i| {
                 let _ = black_box(three.push(black_box(&rs[i & 1023])));
+            }),
+        ),
+        (
+            "three_60_10_10_rect_f32",
+            percentiles(|i| {
+                let _ = black_box(rect.push(black_box(&rs[i & 1023])));
             }),
         ),
         (

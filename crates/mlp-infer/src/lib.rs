@@ -7,6 +7,11 @@
 //! gathered from a ring of the last `D` reports, scaled to [−1, 1], run through dense tanh layers,
 //! scaled back, and δ is recovered as atan2(sin δ, cos δ), unwrapped across reports.
 //!
+//! Inputs are the 30 polar quantities of a report ([`COLUMNS`]) or their rectangular parts
+//! ([`RECT_COLUMNS`]: `…_re_pu` = mag·cos ang, `…_im_pu` = mag·sin ang), at any lag, mixed freely.
+//! The caller always pushes the polar report; a model that reads rectangular columns has them
+//! derived once per report and kept in the history beside the polar values.
+//!
 //! `#![no_std]`; `f32` (default) or `f64`. A C ABI is in [`capi`] (header
 //! `include/rotorest_mlp.h`).
 //!

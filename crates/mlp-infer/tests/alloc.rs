@@ -40,6 +40,7 @@ type Net = Mlp2<f32, 60, 10, 10, 1>;
 #[test]
 fn push_and_load_make_no_heap_allocation() {
     let bytes = common::thesis();
+    let rect_bytes = common::model(&mlp_infer::testing::thesis_rect_specs(), &[], false);
     let reports: Vec<_> = (0..500).map(common::report).collect();
     let mut bad = reports[7];
     bad[3] = f32::NAN;
@@ -61,6 +62,13 @@ fn push_and_load_make_no_heap_allocation() {
     }
     assert!(fixed.push(&bad).is_err());
     fixed.reset();
+    // Rectangular inputs are derived in place, in the ring: still no heap.
+    let mut rect = Estimator::<f32, (Net, Net, Net), 3>::from_safetensors(&rect_bytes).unwrap();
+    for r in &reports {
+        if let Ok(Some(e)) = rect.push(r) {
+            sum += e.delta_rad.unwrap_or(0.0);
+        }
+    }
     let after = ALLOCATIONS.load(Ordering::SeqCst);
     // Control: the counter does see an allocation on this thread.
     let control = std::hint::black_box(Box::new(1u8));

@@ -21,7 +21,7 @@ fn fuzz_regressions_never_panic() {
 #[test]
 #[ignore = "writes files; run by hand to refresh the seeds"]
 fn write_fuzz_seeds() {
-    use mlp_infer::testing::{NetSpec, thesis_specs, write_model};
+    use mlp_infer::testing::{NetSpec, thesis_rect_specs, thesis_specs, write_model};
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/regressions");
     let write = |name: &str, nets: &[NetSpec<'_>], meta: &[(&str, &str)], f64_data: bool| {
         let mut buf = vec![0u8; 1 << 16];
@@ -49,6 +49,23 @@ fn write_fuzz_seeds() {
         false,
     );
     write("seed-thesis", &thesis_specs(), &[], false);
+    write("seed-thesis-rect", &thesis_rect_specs(), &[], false);
+    // Rectangular and polar names mixed in one net, at lags.
+    let rect = [
+        NetSpec {
+            inputs: Some(&[
+                "i_tl1_b_re_pu@t",
+                "i_tl1_b_im_pu@t-2",
+                "v_bus2000_c_ang_rad@t",
+            ]),
+            ..NetSpec::new("s", &[3, 3, 1], &[0], &["sin_delta"], 4)
+        },
+        NetSpec {
+            inputs: Some(&["i_load_c_im_pu@t-3"]),
+            ..NetSpec::new("c", &[1, 2], &[0], &["cos_delta", "omega_pu"], 5)
+        },
+    ];
+    write("seed-small-rect", &rect, &[], false);
     std::fs::write(dir.join("seed-small-truncated"), &seed[..seed.len() / 2]).expect("writable");
     let mut flipped = seed.clone();
     let at = 8 + 20;
