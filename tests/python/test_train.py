@@ -286,6 +286,38 @@ def test_export_reloads_in_rust_with_pytorch_outputs(trained, small_sweep):
         np.testing.assert_allclose(rust[name][2:], torch_out, atol=1e-5, rtol=0)
 
 
+def test_rectangular_export_reloads_in_rust_with_pytorch_outputs(trained, small_sweep):
+    # Reference: PyTorch's forward pass on the rectangular inputs rotorest.mlp.rectangular makes
+    # (float64 cos/sin); mlp-infer is pushed the polar reports and derives them itself (float32
+    # sin/cos within 1e-6, docs/model-format.md), and must still match to the 1e-5.
+    from rotorest._rotorest import Estimator
+    from rotorest.export import load
+    from rotorest.mlp import rectangular
+
+    out, _ = trained
+    _, ds = small_sweep
+    path = out / "thesis-60-10-10-rect" / "model.safetensors"
+    nets = load(path)
+    assert set(nets) == {"sin_delta", "cos_delta", "omega"}
+    scenario = int(ds.split(seed=0).test[0])
+    pmu = ds.table("pmu")
+    reports = pmu.scenario(scenario)[:, [pmu.columns.index(c) for c in COLUMNS]]
+    rows = ds.rows(lags=(0, 2), targets=["sin_delta"], scenarios=[scenario])
+    x, names = rectangular(rows.x, rows.input_names)
+    assert names[0] == "v_bus2000_a_re_pu@t" and names[-1] == "i_load_c_im_pu@t-2"
+    for dtype, atol in (("float32", 1e-5), ("float64", 1e-9)):
+        rust = Estimator(str(path), dtype=dtype).run(np.ascontiguousarray(reports))
+        for net, output in (
+            ("sin_delta", "sin_delta"),
+            ("cos_delta", "cos_delta"),
+            ("omega", "omega_pu"),
+        ):
+            torch_out = predict(nets[net].to(torch.float64), x)[:, 0]
+            np.testing.assert_allclose(
+                rust[output][2:], torch_out, atol=atol, rtol=0, err_msg=dtype
+            )
+
+
 def test_cli_writes_the_run_and_the_report_renders_it(small_sweep, tmp_path):
     from rotorest import report, train
 
