@@ -212,11 +212,15 @@ pub struct NodalSolver {
     /// same bits as a per-row loop). Almost every row starts `1·x[p] − 1·x[q]` (a branch
     /// between two nodes or to ground), so those terms are plain copies and subtractions
     /// (`[row, x]` pairs); the rest (transformer ratios) are general terms, first terms
-    /// before second ones.
+    /// before second ones. First terms assign rather than add, so the rows need no clearing
+    /// each step (`0 + a` is `a`, bar the sign of a zero).
     gather_first: Vec<[u32; 2]>,
     gather_first_other: Vec<Term>,
     gather_second: Vec<[u32; 2]>,
     gather_rest: Vec<Term>,
+    /// Whether some row has no live term (a branch from ground to ground): only then are
+    /// the branch voltages cleared before the gathers, since no first term writes that row.
+    rows_without_terms: bool,
     /// The live terms of the branches with history (R–L and C) in branch, row, term order
     /// (the order the right-hand side has always been summed in).
     scatter_terms: Vec<Term>,
@@ -599,7 +603,9 @@ impl NodalSolver {
                 }
             }
         }
+        let rows_without_terms = branches.iter().any(|b| b.lens[..b.m].contains(&0));
         let mut solver = Self {
+            rows_without_terms,
             scalar,
             coupled,
             gather_first,
@@ -812,7 +818,9 @@ impl NodalSolver {
     pub(crate) fn update_branches(&mut self) {
         // SAFETY (every unchecked access of the gathers): `new` maps every row node into
         // 0..n_x = x.len() and every row index below the row count (branch_v's length).
-        self.branch_v.fill(0.0);
+        if self.rows_without_terms {
+            self.branch_v.fill(0.0);
+        }
         let (bv, x) = (&mut self.branch_v, &self.x);
         let general = |bv: &mut [f64], terms: &[Term]| {
             for t in terms {
@@ -827,7 +835,12 @@ impl NodalSolver {
             debug_assert!((xi as usize) < x.len() && (row as usize) < bv.len());
             unsafe { *bv.get_unchecked_mut(row as usize) = *x.get_unchecked(xi as usize) };
         }
-        general(bv, &self.gather_first_other);
+        for t in &self.gather_first_other {
+            debug_assert!((t.x as usize) < x.len() && (t.row as usize) < bv.len());
+            unsafe {
+                *bv.get_unchecked_mut(t.row as usize) = t.coef * *x.get_unchecked(t.x as usize);
+            }
+        }
         for &[row, xi] in &self.gather_second {
             debug_assert!((xi as usize) < x.len() && (row as usize) < bv.len());
             unsafe { *bv.get_unchecked_mut(row as usize) -= *x.get_unchecked(xi as usize) };
