@@ -222,8 +222,14 @@ pub struct NodalSolver {
     /// the branch voltages cleared before the gathers, since no first term writes that row.
     rows_without_terms: bool,
     /// The live terms of the branches with history (R–L and C) in branch, row, term order
-    /// (the order the right-hand side has always been summed in).
-    scatter_terms: Vec<Term>,
+    /// (the order the right-hand side has always been summed in), split in two: the first
+    /// term into each right-hand-side entry sets it (`0 − t`: the bits of subtracting from a
+    /// cleared entry), the rest subtract, each entry's terms still in that order. The
+    /// entries no history term reaches are cleared from a list, so the vector is never
+    /// cleared whole (a memset call per step).
+    scatter_first: Vec<Term>,
+    scatter_rest: Vec<Term>,
+    rhs_untouched: Vec<u32>,
     scalar: ScalarRows,
     /// The coupled branches' companions, in flat row order (after the scalar rows).
     coupled: Vec<BranchKind>,
@@ -603,6 +609,21 @@ impl NodalSolver {
                 }
             }
         }
+        let mut touched = vec![false; n_x];
+        let (mut scatter_first, mut scatter_rest) = (Vec::new(), Vec::new());
+        for t in scatter_terms {
+            let seen = &mut touched[t.x as usize];
+            if *seen {
+                scatter_rest.push(t);
+            } else {
+                *seen = true;
+                scatter_first.push(t);
+            }
+        }
+        let rhs_untouched = (0..n_x)
+            .filter(|&j| !touched[j])
+            .map(|j| u32::try_from(j).expect("node count fits in u32"))
+            .collect();
         let rows_without_terms = branches.iter().any(|b| b.lens[..b.m].contains(&0));
         let mut solver = Self {
             rows_without_terms,
@@ -612,7 +633,9 @@ impl NodalSolver {
             gather_first_other,
             gather_second,
             gather_rest,
-            scatter_terms,
+            scatter_first,
+            scatter_rest,
+            rhs_untouched,
             branch_v: vec![0.0; offset],
             branch_h: vec![0.0; offset],
             cache: FactorCache::new(n_u, options.cache_capacity, options.solve_method),
@@ -747,7 +770,6 @@ impl NodalSolver {
     /// Compute history terms for `rule` and load them (with imposed-voltage couplings) into
     /// the right-hand side. Device injections are added by the caller afterwards.
     pub(crate) fn load_rhs(&mut self, rule: Rule) {
-        self.rhs.fill(0.0);
         // The trapezoidal history was computed by `update_branches` (or the start-up); only
         // the backward-Euler half steps need it recomputed.
         if rule == Rule::BackwardEulerHalf {
@@ -771,10 +793,20 @@ impl NodalSolver {
             }
         }
         let (rhs, h) = (&mut self.rhs, &self.branch_h);
-        for t in &self.scatter_terms {
+        for &j in &self.rhs_untouched {
+            rhs[j as usize] = 0.0;
+        }
+        // SAFETY (both loops): `new` maps every row node into 0..n_x (rhs has n_x entries)
+        // and every row index below the row count (the length of branch_h).
+        for t in &self.scatter_first {
             debug_assert!((t.x as usize) < rhs.len() && (t.row as usize) < h.len());
-            // SAFETY: `new` maps every row node into 0..n_x (rhs has n_x entries) and every
-            // row index below the row count (the length of branch_h).
+            unsafe {
+                *rhs.get_unchecked_mut(t.x as usize) =
+                    0.0 - t.coef * *h.get_unchecked(t.row as usize);
+            }
+        }
+        for t in &self.scatter_rest {
+            debug_assert!((t.x as usize) < rhs.len() && (t.row as usize) < h.len());
             unsafe {
                 *rhs.get_unchecked_mut(t.x as usize) -= t.coef * *h.get_unchecked(t.row as usize);
             }
