@@ -197,6 +197,16 @@ _BASE: list[Experiment] = [
         patience=30,
     ),
     Experiment(
+        "multi-ahead-rect-90-32-32",
+        "one net for sin δ, cos δ, ω now and one cycle ahead, from the rectangular phasors at t, "
+        "t-1, t-2 (ours)",
+        (NetSpec("rotor", OUTPUTS, (32, 32)),),
+        lags=(0, 1, 2),
+        form="rectangular",
+        max_epochs=200,
+        patience=30,
+    ),
+    Experiment(
         "ahead-60-8-8-60-15-5",
         "δ (sin, cos; 60-8-8) and ω (60-15-5) one cycle ahead",
         (
