@@ -1,5 +1,6 @@
 //! Latency of one `push` (one PMU report → δ, ω) for the thesis-sized models (issue 8 target:
-//! ≤ 200 ns median, ≤ 1 µs p99 on one core).
+//! ≤ 200 ns median, ≤ 1 µs p99 on one core), and for rotorest's best estimator (one 90-32-32-3
+//! net on rectangular inputs).
 //!
 //! `cargo bench -p mlp-infer --bench push`. Criterion gives the median; the p99 comes from
 //! timing 200 000 single calls after criterion's run (printed as `p99 ...`), with the cost of
@@ -20,6 +21,8 @@ use mlp_infer::{BoundedNets, COLUMN_COUNT, Estimator, Mlp2, Report};
 type Net = Mlp2<f32, 60, 10, 10, 1>;
 type Three = Estimator<f32, (Net, Net, Net), 3>;
 type Multi = Estimator<f32, (Mlp2<f32, 60, 10, 10, 3>,), 3>;
+/// rotorest's best estimator (`multi-rect-90-32-32`): one net, rectangular inputs at t, t-1, t-2.
+type MultiRect = Estimator<f32, (Mlp2<f32, 90, 32, 32, 3>,), 3>;
 type Three64 = Estimator<
     f64,
     (
@@ -173,6 +176,17 @@ fn bench(c: &mut Criterion) {
     let mut three = Three::from_safetensors(&three_bytes).expect("valid");
     let mut rect = Three::from_safetensors(&rect_bytes).expect("valid");
     let mut multi = Multi::from_safetensors(&multi_bytes).expect("valid");
+    let multi_rect_bytes = model(&[NetSpec {
+        rectangular: true,
+        ..NetSpec::new(
+            "rotor",
+            &[90, 32, 32, 3],
+            &[0, 1, 2],
+            &["sin_delta", "cos_delta", "omega_pu"],
+            11,
+        )
+    }]);
+    let mut multi_rect = MultiRect::from_safetensors(&multi_rect_bytes).expect("valid");
     let mut three64 = Three64::from_safetensors(&three_bytes).expect("valid");
     let mut bounded = Bounded::from_safetensors(&three_bytes).expect("valid");
     let rs64: Vec<[f64; COLUMN_COUNT]> = rs.iter().map(|r| r.map(f64::from)).collect();
@@ -231,6 +245,12 @@ fn bench(c: &mut Criterion) {
             black_box(multi.push(black_box(&rs[i])))
         })
     });
+    g.bench_function("multi_rect_90_32_32_3_f32", |b| {
+        b.iter(|| {
+            i = (i + 1) & 1023;
+            black_box(multi_rect.push(black_box(&rs[i])))
+        })
+    });
     g.bench_function("three_60_10_10_f64", |b| {
         b.iter(|| {
             i = (i + 1) & 1023;
@@ -268,6 +288,12 @@ fn bench(c: &mut Criterion) {
             "multi_60_10_10_3_f32",
             percentiles(|i| {
                 let _ = black_box(multi.push(black_box(&rs[i & 1023])));
+            }),
+        ),
+        (
+            "multi_rect_90_32_32_3_f32",
+            percentiles(|i| {
+                let _ = black_box(multi_rect.push(black_box(&rs[i & 1023])));
             }),
         ),
         (
