@@ -10,6 +10,11 @@
 //! configuration guarantees (see `sse`), and the `movups` load and store of a four-element array
 //! (`_mm_set_ps` and lane extraction, the safe alternatives, compiled to four scalar moves each).
 //!
+//! A build that enables AVX (`RUSTFLAGS="-C target-cpu=native"` on a CPU with it) uses the
+//! eight-lane forms of `avx` instead, again with the same bits. The choice is made at compile
+//! time rather than by detecting the CPU at run time: a kernel only gets inlined into the layer
+//! loops of a caller compiled with its features, and relay software is built for its target.
+//!
 //! [`FixedNet`]: crate::FixedNet
 //! [`BoundedNet`]: crate::BoundedNet
 
@@ -115,8 +120,20 @@ pub(crate) fn tanh_f32_portable(v: &mut [f32]) {
     }
 }
 
+// In other builds only the tests use it (on a CPU that has AVX).
+#[cfg(all(target_arch = "x86_64", any(test, target_feature = "avx")))]
+mod avx;
+
+#[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
+pub(crate) use avx::{dot_f32, narrow_f32, tanh_f32_in_place};
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-pub(crate) use sse::{dot_f32, narrow_f32, scale4_f32, tanh_f32_in_place};
+pub(crate) use sse::scale4_f32;
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "sse2",
+    not(target_feature = "avx")
+))]
+pub(crate) use sse::{dot_f32, narrow_f32, tanh_f32_in_place};
 
 #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
 #[inline(always)]
@@ -181,6 +198,7 @@ mod sse {
     }
 
     /// [`super::narrow_portable`] for `f32`, four outputs per register.
+    #[cfg_attr(target_feature = "avx", allow(dead_code))]
     #[inline(always)]
     pub(crate) fn narrow_f32<const OUT: usize>(
         b: &[f32; OUT],
@@ -229,6 +247,7 @@ mod sse {
     }
 
     /// [`super::dot_portable`] for `f32`, the four lanes in one register.
+    #[cfg_attr(target_feature = "avx", allow(dead_code))]
     #[inline(always)]
     pub(crate) fn dot_f32(bias: f32, w: &[f32], x: &[f32]) -> f32 {
         // SAFETY: `dot` only requires SSE2, which this build enables statically (the module's
@@ -287,6 +306,7 @@ mod sse {
     }
 
     /// tanh of every element, four at a time.
+    #[cfg_attr(target_feature = "avx", allow(dead_code))]
     #[inline(always)]
     pub(crate) fn tanh_f32_in_place(v: &mut [f32]) {
         // SAFETY: as in `dot_f32`, SSE2 is enabled for the whole build.
@@ -392,6 +412,60 @@ mod tests {
                 assert!(
                     a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
                     "x = {} gives {a} vs {b}",
+                    xs[k]
+                );
+            }
+        }
+    }
+
+    /// The AVX kernels against the portable forms, whatever this build enables: exact equality,
+    /// as for the SSE2 forms. Skipped (with a message) on a CPU without AVX.
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn avx_kernels_give_the_bits_of_the_portable_forms() {
+        if !std::is_x86_feature_detected!("avx") {
+            std::eprintln!("skipped: this CPU has no AVX");
+            return;
+        }
+        for n in 0..=130 {
+            let (w, x) = (values(n as u64, n), values(1000 + n as u64, n));
+            // SAFETY: the CPU has AVX (checked above).
+            let a = unsafe { avx::dot(0.25, &w, &x) };
+            let b = dot_portable(0.25_f32, &w, &x);
+            assert_eq!(a.to_bits(), b.to_bits(), "dot of length {n}");
+        }
+        fn narrow_check<const OUT: usize>(n_in: usize) {
+            let x = values(7 + n_in as u64, n_in);
+            let flat = values(100 + OUT as u64, n_in * OUT);
+            let wt: Vec<[f32; OUT]> = flat
+                .chunks(OUT)
+                .map(|r| r.try_into().expect("OUT wide"))
+                .collect();
+            let b: [f32; OUT] = values(3, OUT).try_into().expect("OUT wide");
+            let mut y = b;
+            // SAFETY: the CPU has AVX (checked by the caller).
+            unsafe { avx::narrow(&mut y, &wt, &x) };
+            let want = narrow_portable(&b, &wt, &x);
+            assert_eq!(y.map(f32::to_bits), want.map(f32::to_bits), "{n_in}x{OUT}");
+        }
+        for n_in in [1, 2, 5, 10, 15] {
+            narrow_check::<4>(n_in);
+            narrow_check::<10>(n_in);
+            narrow_check::<17>(n_in);
+            narrow_check::<32>(n_in);
+        }
+        let mut xs: Vec<f32> = (-4000..=4000).map(|k| k as f32 * 0.0025).collect();
+        xs.extend([f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -0.0, 0.0, 1e-30]);
+        for len in [xs.len(), 1, 3, 7, 8, 9, 10, 30] {
+            let mut v = xs[..len].to_vec();
+            // SAFETY: the CPU has AVX (checked above).
+            unsafe { avx::tanh_layer(&mut v) };
+            let mut r = xs[..len].to_vec();
+            tanh_f32_portable(&mut r);
+            for (k, (a, b)) in v.iter().zip(&r).enumerate() {
+                assert!(
+                    a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                    "tanh of {} gives {a} vs {b}",
                     xs[k]
                 );
             }
