@@ -17,6 +17,7 @@ pub(crate) struct ParkAngles {
 }
 
 impl ParkAngles {
+    #[inline]
     pub(crate) fn new(theta_rad: f64) -> Self {
         let (s, c) = super::trig::sin_cos(theta_rad);
         Self {
@@ -179,13 +180,18 @@ impl Stator {
 
     /// Records step n (current, voltage and Ẽ at n) as the history of the next step.
     #[inline]
-    #[allow(clippy::needless_range_loop)]
     pub(crate) fn set_history(&mut self, i: [f64; 3], v: [f64; 3], e: [f64; 3]) {
+        self.set_history_gv(i, self.g.apply(v), e);
+    }
+
+    /// [`Self::set_history`] given `G·v` (from [`Self::current_gv`] of the same step).
+    #[inline]
+    #[allow(clippy::needless_range_loop)]
+    pub(crate) fn set_history_gv(&mut self, i: [f64; 3], gv: [f64; 3], e: [f64; 3]) {
         self.i_last = i;
         self.e_last = e;
         self.damped = None;
         let ci = self.c.apply(i);
-        let gv = self.g.apply(v);
         for k in 0..3 {
             self.hist[k] = ci[k] - gv[k] - self.y_pos * e[k];
         }
@@ -216,11 +222,19 @@ impl Stator {
     /// The stator current once the network has produced the terminal voltage.
     #[inline]
     pub(crate) fn current(&self, v: [f64; 3]) -> [f64; 3] {
+        self.current_gv(v).0
+    }
+
+    /// The stator current and `G·v`, which the history of the step needs again
+    /// ([`Self::set_history_gv`]): the product is computed once per step.
+    #[inline]
+    pub(crate) fn current_gv(&self, v: [f64; 3]) -> ([f64; 3], [f64; 3]) {
         let gv = self.g.apply(v);
-        [
+        let i = [
             self.injection_pu[0] - gv[0],
             self.injection_pu[1] - gv[1],
             self.injection_pu[2] - gv[2],
-        ]
+        ];
+        (i, gv)
     }
 }

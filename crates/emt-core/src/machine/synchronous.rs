@@ -589,14 +589,17 @@ impl NortonDevice for SynchronousMachine {
             v_terminal_v[1] * inv_vb,
             v_terminal_v[2] * inv_vb,
         ];
-        let i = self.stator.current(v);
+        let (i, gv) = self.stator.current_gv(v);
         let (id, iq) = self.angles.dq_of(i);
         let (vd, vq) = self.angles.dq_of(v);
-        // Not hypot: vd, vq are O(1) pu, so the plain form cannot overflow and costs less.
-        let vt = (vd * vd + vq * vq).sqrt();
 
-        // Exciter (field current from the previous step), then the rotor windings.
-        let efd = self.exciter.step(vt, self.ifd_pu);
+        // Exciter (field current from the previous step), then the rotor windings. A constant
+        // field voltage needs no terminal voltage magnitude: its square root is skipped.
+        let efd = match &mut self.exciter {
+            Exciter::Constant { efd_pu } => *efd_pu,
+            // Not hypot: vd, vq are O(1) pu, so the plain form cannot overflow and costs less.
+            x => x.step((vd * vd + vq * vq).sqrt(), self.ifd_pu),
+        };
         let u_d = id + self.isat_d;
         let u_q = iq + self.isat_q;
         let xd = self
@@ -648,7 +651,7 @@ impl NortonDevice for SynchronousMachine {
         let e = self
             .angles
             .abc_of(psi_d + self.l_bar * id, psi_q + self.l_bar * iq);
-        self.stator.set_history(i, v, e);
+        self.stator.set_history_gv(i, gv, e);
         self.prepare_free_flux();
     }
 }

@@ -517,6 +517,11 @@ impl<D: NortonDevice> Simulation<D> {
         } else {
             false
         };
+        let bound = self.options.max_current_a;
+        // Whether an injection exceeds the bound is noted in the finiteness pass, so the
+        // usual step reads the injections once; the error itself still comes after the
+        // network's divergence check (which takes precedence), from the loop below.
+        let mut over_bound = false;
         for (k, d) in self.devices.iter_mut().enumerate() {
             if damped {
                 d.damp_next_step();
@@ -528,6 +533,8 @@ impl<D: NortonDevice> Simulation<D> {
                     device: self.device_names[k].clone(),
                 });
             }
+            over_bound |=
+                !(inj[0].abs() <= bound) | !(inj[1].abs() <= bound) | !(inj[2].abs() <= bound);
             self.injections[k] = inj;
         }
         if damped {
@@ -550,7 +557,10 @@ impl<D: NortonDevice> Simulation<D> {
         }
         let x = &self.solver.x;
         for (d, nodes) in self.devices.iter_mut().zip(&self.device_x) {
-            d.accept_voltage(nodes.map(|n| x[n]), t_next);
+            debug_assert!(nodes.iter().all(|&n| n < x.len()));
+            // SAFETY: `device_x` maps into 0..n_x, and `x` has n_x entries.
+            let v = nodes.map(|n| unsafe { *x.get_unchecked(n) });
+            d.accept_voltage(v, t_next);
         }
         self.step_index += 1;
         self.solver.process_pending_openings();
@@ -568,14 +578,17 @@ impl<D: NortonDevice> Simulation<D> {
                 bound_a: self.options.max_current_a,
             });
         }
-        for (k, inj) in self.injections.iter().enumerate() {
-            if inj.iter().any(|i| !(i.abs() <= self.options.max_current_a)) {
-                return Err(SimulationError::Diverged {
-                    t_s: t_next,
-                    element: self.device_names[k].clone(),
-                    current_a: inj.iter().fold(0.0f64, |m, i| m.max(i.abs())),
-                    bound_a: self.options.max_current_a,
-                });
+        // A damped step may have replaced injections at the mid step: check them all then.
+        if over_bound || damped {
+            for (k, inj) in self.injections.iter().enumerate() {
+                if inj.iter().any(|i| !(i.abs() <= bound)) {
+                    return Err(SimulationError::Diverged {
+                        t_s: t_next,
+                        element: self.device_names[k].clone(),
+                        current_a: inj.iter().fold(0.0f64, |m, i| m.max(i.abs())),
+                        bound_a: bound,
+                    });
+                }
             }
         }
         if self
@@ -591,9 +604,13 @@ impl<D: NortonDevice> Simulation<D> {
         let s = &mut self.solver;
         s.set_sources(t_s);
         s.load_rhs(rule);
+        let rhs = &mut s.rhs;
         for (inj, nodes) in self.injections.iter().zip(&self.device_x) {
             for k in 0..3 {
-                s.rhs[nodes[k]] += inj[k];
+                debug_assert!(nodes[k] < rhs.len());
+                // SAFETY: `device_x` is the solver's own map of the device nodes into
+                // 0..n_x, and `rhs` has n_x entries.
+                unsafe { *rhs.get_unchecked_mut(nodes[k]) += inj[k] };
             }
         }
         s.solve(t_s)?;
