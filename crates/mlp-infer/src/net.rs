@@ -221,7 +221,12 @@ fn flat_index(tap: Tap) -> u16 {
 /// are transposed at load to input-major `[in][out]` in the same array and computed by
 /// [`Real::narrow`], one broadcast input times four outputs per instruction; as dot products their
 /// 10-input rows were mostly horizontal reduction and scalar tail (12 % of the three-net push).
+///
+/// Aligned to a cache line so that which eight-wide weight loads straddle two lines (in an AVX
+/// build) does not depend on where the estimator happens to be placed: unaligned, the same
+/// binary's three-net push took either ~200 or ~250 ns from one run to the next.
 #[derive(Debug, Clone)]
+#[repr(align(64))]
 pub struct Dense<T, const IN: usize, const OUT: usize> {
     w: [[T; IN]; OUT],
     b: [T; OUT],
