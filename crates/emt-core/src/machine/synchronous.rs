@@ -90,11 +90,23 @@ impl AxisStepper {
         w[0] * self.m_u[0] + w[1] * self.m_u[1]
     }
 
+    /// `P x(n)`, the part of the step that depends on the state alone. Both the free-flux
+    /// prediction and the step itself start from it, so it is computed once per step; the
+    /// sums stay in the order `((P x)₀ + m_u·u) + m_e·efd`, the same bits as one expression.
     #[inline]
-    fn step(&self, x: [f64; 2], u_sum: f64, efd_sum: f64) -> [f64; 2] {
+    fn free(&self, x: [f64; 2]) -> [f64; 2] {
         [
-            self.p[0][0] * x[0] + self.p[0][1] * x[1] + self.m_u[0] * u_sum + self.m_e[0] * efd_sum,
-            self.p[1][0] * x[0] + self.p[1][1] * x[1] + self.m_u[1] * u_sum + self.m_e[1] * efd_sum,
+            self.p[0][0] * x[0] + self.p[0][1] * x[1],
+            self.p[1][0] * x[0] + self.p[1][1] * x[1],
+        ]
+    }
+
+    /// `x(n+1)` given `free(x(n))`.
+    #[inline]
+    fn step_from(&self, px: [f64; 2], u_sum: f64, efd_sum: f64) -> [f64; 2] {
+        [
+            px[0] + self.m_u[0] * u_sum + self.m_e[0] * efd_sum,
+            px[1] + self.m_u[1] * u_sum + self.m_e[1] * efd_sum,
         ]
     }
 }
@@ -166,6 +178,9 @@ pub struct SynchronousMachine {
     // Rotor and mechanical state at step n.
     psi_d_rotor: [f64; 2],
     psi_q_rotor: [f64; 2],
+    /// `P·ψ` of each axis for the rotor state above (`AxisStepper::free`), set with it.
+    px_d: [f64; 2],
+    px_q: [f64; 2],
     u_d: f64,
     u_q: f64,
     isat_d: f64,
@@ -273,6 +288,8 @@ impl SynchronousMachine {
             circuit,
             psi_d_rotor: [0.0; 2],
             psi_q_rotor: [0.0; 2],
+            px_d: [0.0; 2],
+            px_q: [0.0; 2],
             u_d: 0.0,
             u_q: 0.0,
             isat_d: 0.0,
@@ -432,12 +449,14 @@ impl SynchronousMachine {
     /// current, with EFD held at its present value (its effect within one step is
     /// O(h·Rfd/Lfd) of a change that the exciter makes slowly).
     fn prepare_free_flux(&mut self) {
+        self.px_d = self.d_step.free(self.psi_d_rotor);
+        self.px_q = self.q_step.free(self.psi_q_rotor);
         let xd = self
             .d_step
-            .step(self.psi_d_rotor, self.u_d + self.isat_d, 2.0 * self.efd_pu);
+            .step_from(self.px_d, self.u_d + self.isat_d, 2.0 * self.efd_pu);
         let xq = self
             .q_step
-            .step(self.psi_q_rotor, self.u_q + self.isat_q, 0.0);
+            .step_from(self.px_q, self.u_q + self.isat_q, 0.0);
         self.a_d = self.lmd_pp * (xd[0] * self.inv_l_d[0] + xd[1] * self.inv_l_d[1] - self.isat_d);
         self.a_q = self.lmq_pp * (xq[0] * self.inv_l_q[0] + xq[1] * self.inv_l_q[1] - self.isat_q);
     }
@@ -604,8 +623,8 @@ impl NortonDevice for SynchronousMachine {
         let u_q = iq + self.isat_q;
         let xd = self
             .d_step
-            .step(self.psi_d_rotor, u_d + self.u_d, efd + self.efd_pu);
-        let xq = self.q_step.step(self.psi_q_rotor, u_q + self.u_q, 0.0);
+            .step_from(self.px_d, u_d + self.u_d, efd + self.efd_pu);
+        let xq = self.q_step.step_from(self.px_q, u_q + self.u_q, 0.0);
         self.psi_d_rotor = xd;
         self.psi_q_rotor = xq;
         self.u_d = u_d;

@@ -221,14 +221,15 @@ pub struct NodalSolver {
     /// Whether some row has no live term (a branch from ground to ground): only then are
     /// the branch voltages cleared before the gathers, since no first term writes that row.
     rows_without_terms: bool,
-    /// The live terms of the branches with history (R–L and C), grouped by right-hand-side
-    /// entry (entry j's terms are `rhs_terms[rhs_ends[j−1]..rhs_ends[j]]`), each entry's
-    /// terms in branch, row, term order (the order the right-hand side has always been
-    /// summed in). Each entry is summed in a register from 0 and stored once: no load and
-    /// store of the entry per term, no clearing of the entries no term reaches, and the
-    /// same bits as subtracting the terms from a cleared vector one by one. `x` is unused.
-    rhs_terms: Vec<Term>,
-    rhs_ends: Vec<u32>,
+    /// The live terms of the branches with history (R–L and C) in branch, row, term order
+    /// (the order the right-hand side has always been summed in), split in two: the first
+    /// term into each right-hand-side entry sets it (`0 − t`: the bits of subtracting from a
+    /// cleared entry), the rest subtract, each entry's terms still in that order. The
+    /// entries no history term reaches are cleared from a list, so the vector is never
+    /// cleared whole (a memset call per step).
+    scatter_first: Vec<Term>,
+    scatter_rest: Vec<Term>,
+    rhs_untouched: Vec<u32>,
     scalar: ScalarRows,
     /// The coupled branches' companions, in flat row order (after the scalar rows).
     coupled: Vec<BranchKind>,
@@ -608,16 +609,21 @@ impl NodalSolver {
                 }
             }
         }
-        let mut by_entry: Vec<Vec<Term>> = vec![Vec::new(); n_x];
+        let mut touched = vec![false; n_x];
+        let (mut scatter_first, mut scatter_rest) = (Vec::new(), Vec::new());
         for t in scatter_terms {
-            by_entry[t.x as usize].push(t);
+            let seen = &mut touched[t.x as usize];
+            if *seen {
+                scatter_rest.push(t);
+            } else {
+                *seen = true;
+                scatter_first.push(t);
+            }
         }
-        let mut rhs_terms = Vec::with_capacity(by_entry.iter().map(Vec::len).sum());
-        let mut rhs_ends = Vec::with_capacity(n_x);
-        for terms in by_entry {
-            rhs_terms.extend(terms);
-            rhs_ends.push(u32::try_from(rhs_terms.len()).expect("term count fits in u32"));
-        }
+        let rhs_untouched = (0..n_x)
+            .filter(|&j| !touched[j])
+            .map(|j| u32::try_from(j).expect("node count fits in u32"))
+            .collect();
         let rows_without_terms = branches.iter().any(|b| b.lens[..b.m].contains(&0));
         let mut solver = Self {
             rows_without_terms,
@@ -627,8 +633,9 @@ impl NodalSolver {
             gather_first_other,
             gather_second,
             gather_rest,
-            rhs_terms,
-            rhs_ends,
+            scatter_first,
+            scatter_rest,
+            rhs_untouched,
             branch_v: vec![0.0; offset],
             branch_h: vec![0.0; offset],
             cache: FactorCache::new(n_u, options.cache_capacity, options.solve_method),
@@ -786,16 +793,23 @@ impl NodalSolver {
             }
         }
         let (rhs, h) = (&mut self.rhs, &self.branch_h);
-        let mut start = 0;
-        for (r, &end) in rhs.iter_mut().zip(&self.rhs_ends) {
-            let mut acc = 0.0;
-            for t in &self.rhs_terms[start..end as usize] {
-                debug_assert!((t.row as usize) < h.len());
-                // SAFETY: `new` keeps every row index below the row count (branch_h's length).
-                acc -= t.coef * unsafe { *h.get_unchecked(t.row as usize) };
+        for &j in &self.rhs_untouched {
+            rhs[j as usize] = 0.0;
+        }
+        // SAFETY (both loops): `new` maps every row node into 0..n_x (rhs has n_x entries)
+        // and every row index below the row count (the length of branch_h).
+        for t in &self.scatter_first {
+            debug_assert!((t.x as usize) < rhs.len() && (t.row as usize) < h.len());
+            unsafe {
+                *rhs.get_unchecked_mut(t.x as usize) =
+                    0.0 - t.coef * *h.get_unchecked(t.row as usize);
             }
-            *r = acc;
-            start = end as usize;
+        }
+        for t in &self.scatter_rest {
+            debug_assert!((t.x as usize) < rhs.len() && (t.row as usize) < h.len());
+            unsafe {
+                *rhs.get_unchecked_mut(t.x as usize) -= t.coef * *h.get_unchecked(t.row as usize);
+            }
         }
         for c in &self.couplings {
             self.rhs[c.row] -= c.y * self.x[c.col];
@@ -811,9 +825,9 @@ impl NodalSolver {
         let n_u = self.n_u;
         let sol = &mut self.x[..n_u];
         self.cache.solve(&self.rhs[..n_u], sol);
-        // Summed in four lanes: one chain of n_u dependent additions would stall the step
-        // for longer than the triangular solves' own critical path. Any NaN or infinity
-        // still makes the total non-finite.
+        // Summed in four lanes rather than as one chain of n_u dependent additions, which
+        // sits on the step's critical path right after the solve. Any NaN or infinity still
+        // makes the total non-finite.
         let mut lanes = [0.0f64; 4];
         let chunks = sol.chunks_exact(4);
         for (l, &v) in lanes.iter_mut().zip(chunks.remainder()) {
