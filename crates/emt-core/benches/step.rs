@@ -11,6 +11,9 @@
 //! - `linear_solve/{triangular,inverse,faer}`: the factorized solve alone, per method;
 //! - `full_step_7_machines`, `run_1.5s_7_machines`: the same with the machine helper's
 //!   `SynchronousMachine` (Table 5.1 data, constant Efd and Pm) as the seven devices;
+//! - `full_step_7_machines_with_controls`: the same machines with the thesis units' controls
+//!   (SCRX exciter, mechanical-hydraulic governor and hydro turbine, Tables 5.2-5.5), which is
+//!   what the "7 machines with controls" asks for;
 //! - `run_1.5s`: a whole 1.5 s run at 50 µs (30 000 steps) from the steady-state start,
 //!   including a three-phase fault at 0.1 s cleared by tripping TL1 (two new topologies).
 //!
@@ -28,7 +31,10 @@ use criterion::{BatchSize, Criterion, criterion_group, criterion_main};
 use emt_core::network::SolveMethod;
 
 use cpu_time::ThreadCpu;
-use network_case::{build, build_with_machines, schedule_fault_and_trip};
+use network_case::{
+    build, build_with_controlled_machines, build_with_machines, schedule_fault_and_trip,
+    thesis_unit_controls,
+};
 
 fn bench_wall(c: &mut Criterion) {
     bench(c, "step_wall");
@@ -67,6 +73,10 @@ fn bench<M: Measurement>(c: &mut Criterion<M>, name: &str) {
     }
     let (mut sim, ..) = build_with_machines(SolveMethod::Sparse);
     g.bench_function("full_step_7_machines", |b| {
+        b.iter(|| sim.step().expect("steady run"))
+    });
+    let (mut sim, ..) = build_with_controlled_machines(SolveMethod::Sparse, thesis_unit_controls);
+    g.bench_function("full_step_7_machines_with_controls", |b| {
         b.iter(|| sim.step().expect("steady run"))
     });
     g.sample_size(10);

@@ -6,7 +6,8 @@
 //! - a fingerprint of the trajectory (`step_profile hash`): the node voltages of the named
 //!   buses and every machine's δ, ω, id and iq at every step, folded into one 64-bit hash, to
 //!   check that a speed-up left the arithmetic bit for bit as it was (or to see that it did
-//!   not).
+//!   not); `step_profile hash controls` does the same with the thesis units' controls
+//!   (SCRX, hydro governor and turbine) on every machine.
 //!
 //! `cargo run --profile bench -p emt-core --example step_profile [hash]` (the bench profile:
 //! release with line tables, so callgrind can attribute instructions to lines)
@@ -20,7 +21,10 @@ use emt_core::machine::SynchronousMachine;
 use emt_core::network::SolveMethod;
 use emt_core::simulation::{DeviceId, RunOutcome};
 
-use network_case::{build_with_machines, schedule_fault_and_trip};
+use network_case::{
+    build_with_controlled_machines, build_with_machines, schedule_fault_and_trip,
+    thesis_unit_controls,
+};
 
 const T_END_S: f64 = 1.5;
 
@@ -32,8 +36,13 @@ fn fold(h: u64, x: f64) -> u64 {
 }
 
 fn main() {
-    let hash = std::env::args().nth(1).as_deref() == Some("hash");
-    let (mut sim, fault, tl1) = build_with_machines(SolveMethod::Sparse);
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let hash = args.iter().any(|a| a == "hash");
+    let (mut sim, fault, tl1) = if args.iter().any(|a| a == "controls") {
+        build_with_controlled_machines(SolveMethod::Sparse, thesis_unit_controls)
+    } else {
+        build_with_machines(SolveMethod::Sparse)
+    };
     schedule_fault_and_trip(&mut sim, fault, tl1);
     let mut buses: Vec<_> = ["BUS2000", "BUS2003", "BUS2048", "BUS2989", "SM1", "SM2"]
         .iter()

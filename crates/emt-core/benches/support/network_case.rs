@@ -6,6 +6,9 @@
 
 use std::f64::consts::PI;
 
+use emt_core::control::exciter::ExciterParams;
+use emt_core::control::governor::GovernorParams;
+use emt_core::control::{HydroTurbineParams, MechHydraulicParams, ScrxParams};
 use emt_core::device::NortonDevice;
 use emt_core::machine::{
     MachineBase, MachineControls, MachineData, OperatingPoint, SynchronousMachine,
@@ -224,6 +227,36 @@ pub fn build(method: SolveMethod) -> Case {
 /// mechanical power) in place of the seven stand-ins, each initialized at the operating point
 /// the stand-in case's phasor solution gives it.
 pub fn build_with_machines(method: SolveMethod) -> (Simulation, FaultId, [BreakerId; 2]) {
+    build_with_controlled_machines(method, |_| MachineControls::constant())
+}
+
+/// The thesis units' controls: SCRX exciter (Table 5.2), the mechanical-hydraulic governor
+/// (Table 5.5) and the hydro turbine (Tables 5.3-5.4), the turbine rated so that a machine
+/// delivering `p_pu` (on its own base) runs it at 70 % (gate 0.85, inside Table 5.5's limits),
+/// as mis-reduced rates its turbines apart from their machines.
+#[allow(dead_code)] // not every user of this module needs it
+pub fn thesis_unit_controls(p_pu: f64) -> MachineControls {
+    let rating = p_pu / 0.7;
+    let turbine = HydroTurbineParams::thesis_tables_5_3_5_4();
+    MachineControls {
+        exciter: ExciterParams::Scrx(ScrxParams::thesis_table_5_2()),
+        governor: GovernorParams::MechHydraulic(
+            MechHydraulicParams::thesis_table_5_5(),
+            HydroTurbineParams {
+                at: turbine.at * rating,
+                d_turb: turbine.d_turb * rating,
+                ..turbine
+            },
+        ),
+    }
+}
+
+/// [`build_with_machines`] with `controls(p_pu)` on each machine (`p_pu`: its load-flow power
+/// on its own base).
+pub fn build_with_controlled_machines(
+    method: SolveMethod,
+    controls: impl Fn(f64) -> MachineControls,
+) -> (Simulation, FaultId, [BreakerId; 2]) {
     let case = build(method);
     let sol = case
         .sim
@@ -253,14 +286,8 @@ pub fn build_with_machines(method: SolveMethod) -> (Simulation, FaultId, [Breake
             v_base_ll_v: *v_ll,
             f0_hz: F0_HZ,
         };
-        let m = SynchronousMachine::new(
-            &data,
-            base,
-            &MachineControls::constant(),
-            case.sim.step_s(),
-            op,
-        )
-        .expect("valid machine operating point");
+        let m = SynchronousMachine::new(&data, base, &controls(op.p_pu), case.sim.step_s(), op)
+            .expect("valid machine operating point");
         devices.push(DeviceAt {
             name: format!("M{k}"),
             bus: *bus,
