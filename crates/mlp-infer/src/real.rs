@@ -99,7 +99,7 @@ impl Real for f32 {
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        libm::sqrtf(self)
+        simd::sqrt_f32(self)
     }
     #[inline(always)]
     fn dot(bias: Self, w: &[Self], x: &[Self]) -> Self {
@@ -160,7 +160,7 @@ impl Real for f64 {
     }
     #[inline(always)]
     fn sqrt(self) -> Self {
-        libm::sqrt(self)
+        simd::sqrt_f64(self)
     }
     #[inline(always)]
     fn dot(bias: Self, w: &[Self], x: &[Self]) -> Self {

@@ -127,7 +127,20 @@ mod avx;
 #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
 pub(crate) use avx::{dot_f32, narrow_f32, tanh_f32_in_place};
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
-pub(crate) use sse::scale4_f32;
+pub(crate) use sse::{scale4_f32, sqrt_f32, sqrt_f64};
+
+/// The correctly rounded square root (libm's where there is no SSE2 form).
+#[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+#[inline(always)]
+pub(crate) fn sqrt_f32(x: f32) -> f32 {
+    libm::sqrtf(x)
+}
+
+#[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
+#[inline(always)]
+pub(crate) fn sqrt_f64(x: f64) -> f64 {
+    libm::sqrt(x)
+}
 #[cfg(all(
     target_arch = "x86_64",
     target_feature = "sse2",
@@ -175,9 +188,9 @@ pub(crate) fn scale4_f32(
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 mod sse {
     use core::arch::x86_64::{
-        __m128, _mm_add_ps, _mm_add_ss, _mm_cvtss_f32, _mm_div_ps, _mm_loadu_ps, _mm_max_ps,
-        _mm_min_ps, _mm_movehl_ps, _mm_mul_ps, _mm_set_ps, _mm_set_ss, _mm_set1_ps, _mm_shuffle_ps,
-        _mm_storeu_ps, _mm_sub_ps,
+        __m128, _mm_add_ps, _mm_add_ss, _mm_cvtsd_f64, _mm_cvtss_f32, _mm_div_ps, _mm_loadu_ps,
+        _mm_max_ps, _mm_min_ps, _mm_movehl_ps, _mm_mul_ps, _mm_set_ps, _mm_set_sd, _mm_set_ss,
+        _mm_set1_ps, _mm_shuffle_ps, _mm_sqrt_pd, _mm_sqrt_ss, _mm_storeu_ps, _mm_sub_ps,
     };
 
     use super::LANES;
@@ -225,6 +238,36 @@ mod sse {
                 *y += xi * w;
             }
         }
+    }
+
+    /// The IEEE square root through the intrinsic rather than libm's, which issues `sqrtss` from
+    /// inline asm: the compiler cannot VEX-encode that, and in an AVX build a legacy-SSE
+    /// instruction after the 256-bit kernels costs a state transition, about 100 ns per push
+    /// whenever no call in between (libm's `atan2f` today) happens to clear the upper halves.
+    /// Both forms are correctly rounded, so the bits are the same.
+    #[inline(always)]
+    pub(crate) fn sqrt_f32(x: f32) -> f32 {
+        // SAFETY: as in `dot_f32`, SSE2 is enabled for the whole build.
+        unsafe { sqrt_ss(x) }
+    }
+
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn sqrt_ss(x: f32) -> f32 {
+        _mm_cvtss_f32(_mm_sqrt_ss(_mm_set_ss(x)))
+    }
+
+    /// [`sqrt_f32`] for `f64`.
+    #[inline(always)]
+    pub(crate) fn sqrt_f64(x: f64) -> f64 {
+        // SAFETY: as in `dot_f32`, SSE2 is enabled for the whole build.
+        unsafe { sqrt_sd(x) }
+    }
+
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn sqrt_sd(x: f64) -> f64 {
+        _mm_cvtsd_f64(_mm_sqrt_pd(_mm_set_sd(x)))
     }
 
     /// [`super::scale4_portable`] for `f32` in one register.
@@ -469,6 +512,36 @@ mod tests {
                     xs[k]
                 );
             }
+        }
+    }
+
+    #[test]
+    fn sqrt_gives_the_bits_of_libm() {
+        // Reference: libm's sqrtf/sqrt (correctly rounded, as IEEE 754 requires of sqrt).
+        let mut xs: Vec<f32> = values(5, 4000).iter().map(|v| v.abs() * 3.0).collect();
+        xs.extend([
+            0.0,
+            -0.0,
+            1e-40,
+            1.0,
+            2.0,
+            f32::MAX,
+            f32::INFINITY,
+            -1.0,
+            f32::NAN,
+        ]);
+        for x in xs {
+            let (a, b) = (sqrt_f32(x), libm::sqrtf(x));
+            assert!(
+                a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                "f32 {x}"
+            );
+            let x = f64::from(x) * 1.000_000_1;
+            let (a, b) = (sqrt_f64(x), libm::sqrt(x));
+            assert!(
+                a.to_bits() == b.to_bits() || (a.is_nan() && b.is_nan()),
+                "f64 {x}"
+            );
         }
     }
 
