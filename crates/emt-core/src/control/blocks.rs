@@ -34,6 +34,26 @@ impl LimitKind {
         }
     }
 
+    /// The state after a step to `x`: held at the limits only when they are non-windup.
+    #[inline]
+    fn hold(self, x: f64) -> f64 {
+        match self {
+            LimitKind::NonWindup { min, max } => x.clamp(min, max),
+            LimitKind::None | LimitKind::Windup { .. } => x,
+        }
+    }
+
+    /// The output for state `x`. An unlimited block skips the clamp (with infinite bounds it
+    /// returned `x` unchanged, NaN included), and a non-windup state, already held, is not
+    /// clamped a second time: the clamps sit on the exciter's path to EFD within the step.
+    #[inline]
+    fn clip(self, x: f64) -> f64 {
+        match self {
+            LimitKind::Windup { min, max } => x.clamp(min, max),
+            LimitKind::None | LimitKind::NonWindup { .. } => x,
+        }
+    }
+
     fn bounds(self) -> (f64, f64) {
         match self {
             LimitKind::None => (f64::NEG_INFINITY, f64::INFINITY),
@@ -72,14 +92,13 @@ impl Integrator {
     }
 
     /// Advances one step with the input at the new time; returns the output at the new time.
+    #[inline]
     pub fn step(&mut self, u: f64) -> f64 {
-        self.state += self.half_gain_step * (u + self.u_prev);
+        self.state = self
+            .limits
+            .hold(self.state + self.half_gain_step * (u + self.u_prev));
         self.u_prev = u;
-        let (lo, hi) = self.limits.bounds();
-        if let LimitKind::NonWindup { .. } = self.limits {
-            self.state = self.state.clamp(lo, hi);
-        }
-        self.state.clamp(lo, hi)
+        self.limits.clip(self.state)
     }
 
     /// The output at the current time.
@@ -132,18 +151,16 @@ impl Lag {
     }
 
     /// Advances one step with the input at the new time; returns the output at the new time.
+    #[inline]
     pub fn step(&mut self, u: f64) -> f64 {
-        self.state = if self.b == 0.0 {
+        let x = if self.b == 0.0 {
             self.gain * u
         } else {
             self.a * self.state + self.b * (u + self.u_prev)
         };
         self.u_prev = u;
-        let (lo, hi) = self.limits.bounds();
-        if let LimitKind::NonWindup { .. } = self.limits {
-            self.state = self.state.clamp(lo, hi);
-        }
-        self.state.clamp(lo, hi)
+        self.state = self.limits.hold(x);
+        self.limits.clip(self.state)
     }
 
     /// The output at the current time.
@@ -197,6 +214,7 @@ impl LeadLag {
     }
 
     /// Advances one step with the input at the new time; returns the output at the new time.
+    #[inline]
     pub fn step(&mut self, u: f64) -> f64 {
         let x = self.lag.step(u);
         self.direct * u + self.through_lag * x
@@ -226,6 +244,7 @@ impl Washout {
     }
 
     /// Advances one step with the input at the new time; returns the output at the new time.
+    #[inline]
     pub fn step(&mut self, u: f64) -> f64 {
         let x = self.lag.step(u);
         self.gain * (u - x)
@@ -258,6 +277,7 @@ impl RateLimiter {
     }
 
     /// Advances one step; returns the output at the new time.
+    #[inline]
     pub fn step(&mut self, u: f64) -> f64 {
         self.y += (u - self.y).clamp(-self.max_fall, self.max_rise);
         self.y
@@ -279,14 +299,15 @@ impl DeadBand {
     }
 
     /// The output for input `u`.
+    ///
+    /// Branch-free: around steady state the speed deviation changes sign at random, and the
+    /// if-chain's mispredictions cost more than both sides. The same result bit for bit:
+    /// outside the band one side is +0 and adds exactly; inside both are ±0 and one of them
+    /// is +0, so the sum is +0 as the if-chain's 0.0; a NaN input gives 0.0 in both (`max`
+    /// and `min` ignore NaN) — tested in `dead_band_matches_the_if_chain`.
+    #[inline]
     pub fn apply(&self, u: f64) -> f64 {
-        if u > self.width {
-            u - self.width
-        } else if u < -self.width {
-            u + self.width
-        } else {
-            0.0
-        }
+        (u - self.width).max(0.0) + (u + self.width).min(0.0)
     }
 }
 
@@ -298,4 +319,79 @@ pub fn min(a: f64, b: f64) -> f64 {
 /// The larger of two signals (an HV gate).
 pub fn max(a: f64, b: f64) -> f64 {
     a.max(b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn if_chain(width: f64, u: f64) -> f64 {
+        if u > width {
+            u - width
+        } else if u < -width {
+            u + width
+        } else {
+            0.0
+        }
+    }
+
+    #[test]
+    fn dead_band_matches_the_if_chain() {
+        let widths: [f64; 6] = [0.0, -0.0, 1e-300, 2e-4, 0.5, 3.0];
+        let mut inputs = vec![
+            0.0,
+            -0.0,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            5e-324,
+            -5e-324,
+        ];
+        for w in widths {
+            for x in [
+                w,
+                -w,
+                w.next_up(),
+                w.next_down(),
+                (-w).next_up(),
+                (-w).next_down(),
+            ] {
+                inputs.push(x);
+            }
+        }
+        let mut x = 0.123_f64;
+        for _ in 0..2000 {
+            // A cheap deterministic spread of magnitudes and signs.
+            x = (x * 7919.0 + 0.37).fract();
+            let u = (x - 0.5) * 10f64.powi((x * 20.0) as i32 - 14);
+            inputs.push(u);
+        }
+        for w in widths {
+            let band = DeadBand::new(w).expect("valid width");
+            for &u in &inputs {
+                let (got, want) = (band.apply(u), if_chain(w, u));
+                assert_eq!(got.to_bits(), want.to_bits(), "width {w:e}, input {u:e}");
+            }
+        }
+    }
+
+    #[test]
+    fn limits_hold_and_clip() {
+        let nw = LimitKind::NonWindup {
+            min: -1.0,
+            max: 2.0,
+        };
+        let w = LimitKind::Windup {
+            min: -1.0,
+            max: 2.0,
+        };
+        assert_eq!(nw.hold(3.0), 2.0);
+        assert_eq!(nw.clip(1.5), 1.5);
+        assert_eq!(w.hold(3.0), 3.0);
+        assert_eq!(w.clip(3.0), 2.0);
+        assert_eq!(LimitKind::None.hold(1e300), 1e300);
+        assert!(LimitKind::None.clip(f64::NAN).is_nan());
+    }
 }

@@ -54,6 +54,9 @@ pub struct HydroTurbine {
     half_step_over_tw: f64,
     q_pu: f64,
     g_prev: f64,
+    // TW·dq/dt at (q_pu, g_prev): the next step's trapezoidal start, kept from the step that
+    // reached it (same operands, same bits) to save a division on the governor's path.
+    f_pu: f64,
     pm_pu: f64,
 }
 
@@ -72,6 +75,7 @@ impl HydroTurbine {
             p,
             q_pu: 0.0,
             g_prev: 1.0,
+            f_pu: 0.0,
             pm_pu: 0.0,
         })
     }
@@ -109,6 +113,7 @@ impl HydroTurbine {
         let g = q / h.sqrt();
         self.q_pu = q;
         self.g_prev = g;
+        self.f_pu = self.dq_dt_times_tw(q, g);
         self.pm_pu = pm_pu;
         Ok(g)
     }
@@ -119,7 +124,7 @@ impl HydroTurbine {
         // changes over a step; two iterations reach round-off).
         let k = self.half_step_over_tw;
         let q0 = self.q_pu;
-        let f0 = self.dq_dt_times_tw(q0, self.g_prev);
+        let f0 = self.f_pu;
         let gi = g.max(G_FLOOR);
         let mut q = q0;
         for _ in 0..2 {
@@ -130,6 +135,7 @@ impl HydroTurbine {
         self.q_pu = q;
         self.g_prev = g;
         let r = q / gi;
+        self.f_pu = self.p.h0 - r * r - self.p.fp * q * q;
         self.pm_pu = self.p.at * r * r * (q - self.p.q_nl) - self.p.d_turb * g * d_omega_pu;
         self.pm_pu
     }

@@ -602,6 +602,10 @@ impl NortonDevice for SynchronousMachine {
     }
 
     fn accept_voltage(&mut self, v_terminal_v: [f64; 3], _t_next_s: f64) {
+        // Governor first: it needs only the previous step's speed, and its turbine is a chain
+        // of dependent divisions; issued ahead of the stator and rotor work, that latency
+        // overlaps it instead of holding up the swing equation at the end.
+        let pm = self.governor.step(self.omega_pu - 1.0);
         let inv_vb = self.inv_v_base;
         let v = [
             v_terminal_v[0] * inv_vb,
@@ -645,8 +649,7 @@ impl NortonDevice for SynchronousMachine {
         self.isat_d = isd;
         self.isat_q = isq;
 
-        // Governor (speed of the previous step), then the swing equation, trapezoidal.
-        let pm = self.governor.step(self.omega_pu - 1.0);
+        // The swing equation, trapezoidal.
         let dw = self.omega_pu - 1.0;
         // Both torques Pm/ω are taken at the old speed (explicit in ω, as before).
         let tm_sum = (pm + self.pm_pu) / self.omega_pu;
