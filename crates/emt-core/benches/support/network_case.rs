@@ -81,6 +81,18 @@ fn unit_transformer(s_va: f64, v_lv: f64) -> Transformer {
     }
 }
 
+/// Simulation options of every bench build: the solve method under test, the case's frequency.
+fn options(method: SolveMethod) -> SimulationOptions {
+    SimulationOptions {
+        solver: SolverOptions {
+            solve_method: method,
+            ..Default::default()
+        },
+        f0_hz: F0_HZ,
+        ..Default::default()
+    }
+}
+
 pub fn build(method: SolveMethod) -> Case {
     let step_s = 50e-6;
     let mut net = Network::new();
@@ -176,14 +188,7 @@ pub fn build(method: SolveMethod) -> Case {
     )
     .expect("load");
 
-    let opts = SimulationOptions {
-        solver: SolverOptions {
-            solve_method: method,
-            ..Default::default()
-        },
-        f0_hz: F0_HZ,
-        ..Default::default()
-    };
+    let opts = options(method);
     let network = net.clone();
     let mut sim = Simulation::with_devices(net, devices, opts).expect("the bench network is valid");
     // Generators' net currents at their rated voltage and the given P, Q (conj(S)/conj(V)).
@@ -294,14 +299,7 @@ pub fn build_with_controlled_machines(
             device: Box::new(m),
         });
     }
-    let opts = SimulationOptions {
-        solver: SolverOptions {
-            solve_method: method,
-            ..Default::default()
-        },
-        f0_hz: F0_HZ,
-        ..Default::default()
-    };
+    let opts = options(method);
     let mut sim = Simulation::with_devices(case.network, devices, opts).expect("valid");
     sim.start_steady_state(&case.phasors)
         .expect("steady state solvable");
