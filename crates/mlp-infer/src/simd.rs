@@ -124,8 +124,15 @@ pub(crate) fn tanh_f32_portable(v: &mut [f32]) {
 #[cfg(all(target_arch = "x86_64", any(test, target_feature = "avx")))]
 mod avx;
 
+// The kernels this build uses: eight lanes with AVX, else four with SSE2, else portable (below).
 #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
 pub(crate) use avx::{dot_f32, narrow_f32, tanh_f32_in_place};
+#[cfg(all(
+    target_arch = "x86_64",
+    target_feature = "sse2",
+    not(target_feature = "avx")
+))]
+pub(crate) use sse::{dot_f32, narrow_f32, tanh_f32_in_place};
 #[cfg(all(target_arch = "x86_64", target_feature = "sse2"))]
 pub(crate) use sse::{scale4_f32, sqrt_f32, sqrt_f64};
 
@@ -141,12 +148,6 @@ pub(crate) fn sqrt_f32(x: f32) -> f32 {
 pub(crate) fn sqrt_f64(x: f64) -> f64 {
     libm::sqrt(x)
 }
-#[cfg(all(
-    target_arch = "x86_64",
-    target_feature = "sse2",
-    not(target_feature = "avx")
-))]
-pub(crate) use sse::{dot_f32, narrow_f32, tanh_f32_in_place};
 
 #[cfg(not(all(target_arch = "x86_64", target_feature = "sse2")))]
 #[inline(always)]
