@@ -119,25 +119,37 @@ impl HydroTurbine {
     }
 
     /// Advances one step with the gate and speed deviation at the new time; returns Pm.
+    #[inline]
     pub fn step(&mut self, g: f64, d_omega_pu: f64) -> f64 {
-        // Trapezoidal, the implicit flow found by two Newton iterations (the flow barely
-        // changes over a step; two iterations reach round-off).
-        let k = self.half_step_over_tw;
-        let q0 = self.q_pu;
-        let f0 = self.f_pu;
-        let gi = g.max(G_FLOOR);
-        let mut q = q0;
-        for _ in 0..2 {
-            let res = q - q0 - k * (f0 + self.dq_dt_times_tw(q, g));
-            let dres = 1.0 + k * (2.0 * q / (gi * gi) + 2.0 * self.p.fp * q);
-            q -= res / dres;
-        }
+        // Trapezoidal: q − q0 = k(f0 + h0 − q²/g² − fp·q²) with k = h/(2TW) is a quadratic in
+        // q, `k(1/g² + fp)·q² + q − c = 0` with `c = q0 + k(f0 + h0)`, solved in closed form
+        // for its root near q0 (the one the step continues from). Written for r = q/g, which
+        // head and power need anyway: `r = 2c/(g + √(g² + 4kc(1 + fp·g²)))`, one division and
+        // one square root with no cancellation (g + √… ≈ 2g), where the two Newton iterations
+        // this replaces took seven dependent-heavy divisions on the path to Pm and the swing
+        // equation. Same equation, solved to round-off instead of to Newton's tolerance (which
+        // was round-off too: see the test against the iterations).
+        let (q, r) = self.implicit_flow(g);
         self.q_pu = q;
         self.g_prev = g;
-        let r = q / gi;
-        self.f_pu = self.p.h0 - r * r - self.p.fp * q * q;
-        self.pm_pu = self.p.at * r * r * (q - self.p.q_nl) - self.p.d_turb * g * d_omega_pu;
+        let h = r * r;
+        self.f_pu = self.p.h0 - h - self.p.fp * q * q;
+        self.pm_pu = self.p.at * h * (q - self.p.q_nl) - self.p.d_turb * g * d_omega_pu;
         self.pm_pu
+    }
+
+    /// The flow q(n+1) of the trapezoidal step to gate `g` and `r = q/max(g, G_FLOOR)`.
+    #[inline]
+    fn implicit_flow(&self, g: f64) -> (f64, f64) {
+        let k = self.half_step_over_tw;
+        let gi = g.max(G_FLOOR);
+        let c = self.q_pu + k * (self.f_pu + self.p.h0);
+        let g2 = gi * gi;
+        // A negative radicand needs a flow of about −g²/(4k) ≈ −10⁴ pu at 50 µs: none of a
+        // run's states; it would give NaN, which the step's finiteness checks report.
+        let root = (g2 + 4.0 * k * c * (1.0 + self.p.fp * g2)).sqrt();
+        let r = 2.0 * c / (gi + root);
+        (r * gi, r)
     }
 
     /// Water flow q (pu).
@@ -520,5 +532,82 @@ impl Governor {
             Governor::MechHydraulic(g) => Some(g.gate_pu()),
             Governor::Hygov(g) => Some(g.gate_pu()),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The step's flow as it was computed before the closed form: two Newton iterations on
+    /// the trapezoidal residual from q0.
+    fn newton_flow(t: &HydroTurbine, g: f64) -> f64 {
+        let k = t.half_step_over_tw;
+        let (q0, f0) = (t.q_pu, t.f_pu);
+        let gi = g.max(G_FLOOR);
+        let mut q = q0;
+        for _ in 0..2 {
+            let res = q - q0 - k * (f0 + t.dq_dt_times_tw(q, g));
+            let dres = 1.0 + k * (2.0 * q / (gi * gi) + 2.0 * t.p.fp * q);
+            q -= res / dres;
+        }
+        q
+    }
+
+    #[test]
+    fn closed_form_flow_matches_the_newton_iterations_and_solves_the_step() {
+        // References: (1) the two Newton iterations the closed form replaced, within 4.5e-16
+        // relative (two ulp: both are the same root to round-off, Newton's own error after two
+        // iterations from q0 being ~(k·Δq)² ≪ 1e-16); (2) the trapezoidal residual itself,
+        // within 1e-15 of the equation's largest term. Swept over gates from the floor to full, flows, the
+        // derivative at the start and head-loss coefficients, at the 50 µs step and at 1 ms.
+        let mut worst = (0.0f64, 0.0f64);
+        for step_s in [50e-6, 1e-3] {
+            for fp in [0.0, 0.02, 0.3] {
+                let p = HydroTurbineParams {
+                    tw_s: 2.26,
+                    fp,
+                    d_turb: 0.5,
+                    q_nl: 0.5,
+                    at: 2.0,
+                    h0: 1.0,
+                };
+                let mut t = HydroTurbine::new(p, step_s).expect("valid turbine");
+                for gi in 0..=40 {
+                    let g = if gi == 0 {
+                        0.5 * G_FLOOR
+                    } else {
+                        f64::from(gi) / 40.0
+                    };
+                    for qi in 0..=20 {
+                        for f0 in [-0.5, -1e-3, 0.0, 1e-3, 0.5] {
+                            t.q_pu = 0.05 + 1.2 * f64::from(qi) / 20.0;
+                            t.f_pu = f0;
+                            let k = t.half_step_over_tw;
+                            let (q, r) = t.implicit_flow(g);
+                            let gi = g.max(G_FLOOR);
+                            assert_eq!(r * gi, q);
+                            let old = newton_flow(&t, g);
+                            let res = q - t.q_pu - k * (t.f_pu + t.dq_dt_times_tw(q, g));
+                            if step_s == 50e-6 && g >= 0.1 {
+                                worst.0 = worst.0.max(((q - old) / old).abs());
+                            }
+                            // Relative to the equation's largest terms (q0 and k·(q/g)², which
+                            // can far exceed q when the gate is nearly shut).
+                            worst.1 = worst.1.max((res / t.q_pu.max(q)).abs());
+                        }
+                    }
+                }
+            }
+        }
+        // With the gate nearly shut or at a 1 ms step, far from steady flow, the two Newton
+        // iterations from q0 had not converged: the comparison with them is over the 50 µs
+        // step and gates from 0.1 (the thesis's Gmin is 0.5), the residual over everything.
+        assert!(
+            worst.0 <= 4.5e-16,
+            "worst |closed form − Newton|/q {:e}",
+            worst.0
+        );
+        assert!(worst.1 <= 1e-15, "worst relative residual {:e}", worst.1);
     }
 }
