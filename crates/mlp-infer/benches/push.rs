@@ -174,6 +174,19 @@ fn bench(c: &mut Criterion) {
     // cost of deriving the 30 re/im parts of each report.
     let rect_bytes = model(&thesis_rect_specs());
     let mut three = Three::from_safetensors(&three_bytes).expect("valid");
+    // The same estimator kept on the build's baseline kernels (SSE2 in a default x86-64 build):
+    // what the run-time choice of AVX kernels gains on this CPU (README, Speed).
+    let mut three_baseline = three.clone();
+    three_baseline.allow_runtime_avx(false);
+    println!(
+        "kernels: three_60_10_10_f32 {}, three_60_10_10_f32_baseline_kernels {}",
+        if three.uses_avx() { "AVX" } else { "baseline" },
+        if three_baseline.uses_avx() {
+            "AVX (enabled by the build)"
+        } else {
+            "baseline"
+        }
+    );
     let mut rect = Three::from_safetensors(&rect_bytes).expect("valid");
     let mut multi = Multi::from_safetensors(&multi_bytes).expect("valid");
     let multi_rect_bytes = model(&[NetSpec {
@@ -233,6 +246,12 @@ fn bench(c: &mut Criterion) {
             black_box(three.push(black_box(&rs[i])))
         })
     });
+    g.bench_function("three_60_10_10_f32_baseline_kernels", |b| {
+        b.iter(|| {
+            i = (i + 1) & 1023;
+            black_box(three_baseline.push(black_box(&rs[i])))
+        })
+    });
     g.bench_function("three_60_10_10_rect_f32", |b| {
         b.iter(|| {
             i = (i + 1) & 1023;
@@ -276,6 +295,12 @@ fn bench(c: &mut Criterion) {
             "three_60_10_10_f32",
             percentiles(|i| {
                 let _ = black_box(three.push(black_box(&rs[i & 1023])));
+            }),
+        ),
+        (
+            "three_60_10_10_f32_baseline_kernels",
+            percentiles(|i| {
+                let _ = black_box(three_baseline.push(black_box(&rs[i & 1023])));
             }),
         ),
         (

@@ -3,6 +3,9 @@
 use crate::columns::{COLUMN_COUNT, COLUMNS, OutputId, ROW_WIDTH, Report};
 use crate::error::{LoadError, PushError};
 use crate::header::SafeTensors;
+#[cfg(all(target_arch = "x86_64", not(target_feature = "avx")))]
+use crate::kernels::Avx;
+use crate::kernels::{Baseline, Kernels};
 use crate::nets::{NETS_KEY, NetSet};
 use crate::real::Real;
 use crate::short_str::Name;
@@ -134,6 +137,10 @@ pub struct Estimator<T, N, const D: usize> {
     delta: Unwrap<T>,
     delta_next: Unwrap<T>,
     gap: bool,
+    /// The AVX kernels, when this CPU has them and the build does not already use them
+    /// everywhere (see [`crate::kernels`]).
+    #[cfg(all(target_arch = "x86_64", not(target_feature = "avx")))]
+    avx: Option<Avx>,
 }
 
 impl<T: Real, N: NetSet<T>, const D: usize> Estimator<T, N, D> {
@@ -150,7 +157,30 @@ impl<T: Real, N: NetSet<T>, const D: usize> Estimator<T, N, D> {
             delta: Unwrap::default(),
             delta_next: Unwrap::default(),
             gap: false,
+            #[cfg(all(target_arch = "x86_64", not(target_feature = "avx")))]
+            avx: Avx::detect(),
         }
+    }
+
+    /// Whether pushes run the eight-lane AVX kernels: chosen when the estimator is made if the CPU
+    /// has AVX, or enabled by the build itself. The results' bits are the same either way.
+    pub fn uses_avx(&self) -> bool {
+        #[cfg(all(target_arch = "x86_64", not(target_feature = "avx")))]
+        return self.avx.is_some();
+        #[cfg(not(all(target_arch = "x86_64", not(target_feature = "avx"))))]
+        return cfg!(all(target_arch = "x86_64", target_feature = "avx"));
+    }
+
+    /// Keeps pushes on the build's baseline kernels (`false`), or lets them use AVX where the
+    /// CPU has it (`true`, the default): for comparing the two, or for software that must run
+    /// the same instructions on every CPU. No effect on results, nor in a build that enables
+    /// AVX statically.
+    pub fn allow_runtime_avx(&mut self, allow: bool) {
+        #[cfg(all(target_arch = "x86_64", not(target_feature = "avx")))]
+        {
+            self.avx = if allow { Avx::detect() } else { None };
+        }
+        let _ = allow;
     }
 
     /// Loads a `rotorest-mlp` safetensors file (no heap; the model is copied in).
@@ -258,6 +288,28 @@ impl<T: Real, N: NetSet<T>, const D: usize> Estimator<T, N, D> {
     /// otherwise skip a report); a non-finite net output is an error and leaves δ's unwrap state
     /// untouched. Never allocates.
     pub fn push(&mut self, report: &Report<T>) -> Result<Option<Estimate<T>>, PushError> {
+        #[cfg(all(target_arch = "x86_64", not(target_feature = "avx")))]
+        if let Some(avx) = self.avx {
+            // SAFETY: `avx` exists only on a CPU with AVX (`Avx::detect`).
+            return unsafe { self.push_avx(avx, report) };
+        }
+        self.push_in(Baseline, report)
+    }
+
+    /// [`push`](Self::push) compiled with AVX enabled, so the AVX kernels inline into its layer
+    /// loops (and everything else in it is VEX-encoded: no SSE/AVX transition penalty).
+    #[cfg(all(target_arch = "x86_64", not(target_feature = "avx")))]
+    #[target_feature(enable = "avx")]
+    fn push_avx(&mut self, k: Avx, report: &Report<T>) -> Result<Option<Estimate<T>>, PushError> {
+        self.push_in(k, report)
+    }
+
+    #[inline(always)]
+    fn push_in<K: Kernels>(
+        &mut self,
+        k: K,
+        report: &Report<T>,
+    ) -> Result<Option<Estimate<T>>, PushError> {
         if !self.loaded {
             return Err(PushError::NotLoaded);
         }
@@ -283,7 +335,7 @@ impl<T: Real, N: NetSet<T>, const D: usize> Estimator<T, N, D> {
             return Ok(None);
         }
         let mut out = [T::ZERO; OutputId::COUNT];
-        self.nets.evaluate(self.history.window(), &mut out);
+        self.nets.evaluate(k, self.history.window(), &mut out);
         for (i, v) in out.iter().enumerate() {
             if self.has[i] && !v.is_finite() {
                 return Err(PushError::NonFiniteOutput {

@@ -47,6 +47,7 @@ mod columns;
 mod error;
 mod estimator;
 pub mod header;
+pub mod kernels;
 mod load;
 mod net;
 mod nets;

@@ -5,6 +5,7 @@
 use crate::columns::{OutputId, Quantity, ROW_WIDTH, Tap};
 use crate::error::LoadError;
 use crate::header::SafeTensors;
+use crate::kernels::Kernels;
 use crate::load::{Io, Storage, load_net};
 use crate::real::Real;
 use crate::short_str::{Name, Widths};
@@ -21,7 +22,10 @@ pub trait Net<T: Real> {
     /// Runs the net on `window`, the last reports newest first and flattened, each as a row of
     /// [`ROW_WIDTH`] (the report `lag` ago is `window[lag * 60..][..60]`: its 30 polar columns,
     /// then the 30 rectangular ones), writing each output into `out[OutputId::index()]`.
-    fn evaluate(&self, window: &[T], out: &mut [T; OutputId::COUNT]);
+    ///
+    /// `k` is the kernel set to run the layers in ([`Baseline`](crate::kernels::Baseline) unless
+    /// the caller is compiled for another); every set gives the same bits.
+    fn evaluate<K: Kernels>(&self, k: K, window: &[T], out: &mut [T; OutputId::COUNT]);
 
     /// The per-tap `(min, gain)` input scaling, for [`NetSet`](crate::NetSet) to tell whether
     /// two nets read the same scaled inputs. Empty when the net cannot share them.
@@ -41,13 +45,14 @@ pub trait Net<T: Real> {
     /// (one per tap; empty if it keeps none).
     #[doc(hidden)]
     #[inline(always)]
-    fn evaluate_then<F: FnOnce(&[T], &mut [T; OutputId::COUNT])>(
+    fn evaluate_then<K: Kernels, F: FnOnce(&[T], &mut [T; OutputId::COUNT])>(
         &self,
+        k: K,
         window: &[T],
         out: &mut [T; OutputId::COUNT],
         then: F,
     ) {
-        self.evaluate(window, out);
+        self.evaluate(k, window, out);
         then(&[], out);
     }
     /// [`evaluate`](Self::evaluate) of `K` nets of this type that share their inputs (all but the
@@ -55,23 +60,30 @@ pub trait Net<T: Real> {
     /// by layer across the nets. The same bits as evaluating each.
     #[doc(hidden)]
     #[inline(always)]
-    fn evaluate_batch<const K: usize>(
-        nets: [&Self; K],
+    fn evaluate_batch<K: Kernels, const N: usize>(
+        k: K,
+        nets: [&Self; N],
         window: &[T],
         out: &mut [T; OutputId::COUNT],
     ) where
         Self: Sized,
     {
         for n in nets {
-            n.evaluate(window, out);
+            n.evaluate(k, window, out);
         }
     }
     /// Runs the net on inputs `x` already gathered and scaled by a net it shares them with;
     /// from `window` instead if `x` is not one value per tap.
     #[doc(hidden)]
     #[inline(always)]
-    fn evaluate_scaled(&self, _x: &[T], window: &[T], out: &mut [T; OutputId::COUNT]) {
-        self.evaluate(window, out);
+    fn evaluate_scaled<K: Kernels>(
+        &self,
+        k: K,
+        _x: &[T],
+        window: &[T],
+        out: &mut [T; OutputId::COUNT],
+    ) {
+        self.evaluate(k, window, out);
     }
 }
 
@@ -247,12 +259,12 @@ impl<T: Real, const IN: usize, const OUT: usize> Dense<T, IN, OUT> {
 
     /// `b + W·x`.
     #[inline(always)]
-    fn linear(&self, x: &[T; IN]) -> [T; OUT] {
+    fn linear<K: Kernels>(&self, k: K, x: &[T; IN]) -> [T; OUT] {
         if Self::NARROW {
             let (wt, _) = self.w.as_flattened().as_chunks::<OUT>();
-            T::narrow(&self.b, wt, x)
+            T::narrow(k, &self.b, wt, x)
         } else {
-            core::array::from_fn(|j| T::dot(self.b[j], &self.w[j], x))
+            core::array::from_fn(|j| T::dot(k, self.b[j], &self.w[j], x))
         }
     }
 
@@ -264,9 +276,9 @@ impl<T: Real, const IN: usize, const OUT: usize> Dense<T, IN, OUT> {
     }
 
     #[inline(always)]
-    fn tanh(&self, x: &[T; IN]) -> [T; OUT] {
-        let mut y = self.linear(x);
-        T::tanh_in_place(&mut y);
+    fn tanh<K: Kernels>(&self, k: K, x: &[T; IN]) -> [T; OUT] {
+        let mut y = self.linear(k, x);
+        T::tanh_in_place(k, &mut y);
         y
     }
 
@@ -279,9 +291,13 @@ impl<T: Real, const IN: usize, const OUT: usize> Dense<T, IN, OUT> {
     /// nets' independent work sits side by side in the instruction stream (one net's chain of
     /// layers is latency-bound) and the tanh runs four lanes at a time across net boundaries.
     #[inline(always)]
-    fn tanh_batch<const K: usize>(layers: [&Self; K], x: &[[T; IN]; K]) -> [[T; OUT]; K] {
-        let mut y: [[T; OUT]; K] = core::array::from_fn(|k| layers[k].linear(&x[k]));
-        T::tanh_in_place(y.as_flattened_mut());
+    fn tanh_batch<K: Kernels, const N: usize>(
+        k: K,
+        layers: [&Self; N],
+        x: &[[T; IN]; N],
+    ) -> [[T; OUT]; N] {
+        let mut y: [[T; OUT]; N] = core::array::from_fn(|n| layers[n].linear(k, &x[n]));
+        T::tanh_in_place(k, y.as_flattened_mut());
         y
     }
 }
@@ -292,12 +308,16 @@ pub trait Layers<T: Real, const IN: usize, const OUT: usize> {
     /// Widths, input first: `[60, 10, 10, 1]` for a thesis 60-10-10 net.
     const WIDTHS: &'static [usize];
     fn zeroed() -> Self;
-    fn forward(&self, x: &[T; IN]) -> [T; OUT];
-    /// [`forward`](Self::forward) of `K` nets of this shape on the same input, layer by layer
-    /// across the nets (see [`Dense`]'s batched tanh); the same bits as `K` forwards.
+    fn forward<K: Kernels>(&self, k: K, x: &[T; IN]) -> [T; OUT];
+    /// [`forward`](Self::forward) of `N` nets of this shape on the same input, layer by layer
+    /// across the nets (see [`Dense`]'s batched tanh); the same bits as `N` forwards.
     #[inline(always)]
-    fn forward_batch<const K: usize>(layers: [&Self; K], x: &[T; IN]) -> [[T; OUT]; K] {
-        core::array::from_fn(|k| layers[k].forward(x))
+    fn forward_batch<K: Kernels, const N: usize>(
+        k: K,
+        layers: [&Self; N],
+        x: &[T; IN],
+    ) -> [[T; OUT]; N] {
+        core::array::from_fn(|n| layers[n].forward(k, x))
     }
     fn layer(&mut self, k: usize) -> (&mut [T], &mut [T]);
     /// Called once the file's weights are in: lays each layer out for evaluation.
@@ -310,8 +330,8 @@ impl<T: Real, const A: usize, const B: usize> Layers<T, A, B> for (Dense<T, A, B
         (Dense::zeroed(),)
     }
     #[inline(always)]
-    fn forward(&self, x: &[T; A]) -> [T; B] {
-        self.0.linear(x)
+    fn forward<K: Kernels>(&self, k: K, x: &[T; A]) -> [T; B] {
+        self.0.linear(k, x)
     }
     fn layer(&mut self, _k: usize) -> (&mut [T], &mut [T]) {
         self.0.parts()
@@ -329,8 +349,8 @@ impl<T: Real, const A: usize, const B: usize, const C: usize> Layers<T, A, C>
         (Dense::zeroed(), Dense::zeroed())
     }
     #[inline(always)]
-    fn forward(&self, x: &[T; A]) -> [T; C] {
-        self.1.linear(&self.0.tanh(x))
+    fn forward<K: Kernels>(&self, k: K, x: &[T; A]) -> [T; C] {
+        self.1.linear(k, &self.0.tanh(k, x))
     }
     fn layer(&mut self, k: usize) -> (&mut [T], &mut [T]) {
         if k == 0 {
@@ -353,14 +373,18 @@ impl<T: Real, const A: usize, const B: usize, const C: usize, const D: usize> La
         (Dense::zeroed(), Dense::zeroed(), Dense::zeroed())
     }
     #[inline(always)]
-    fn forward(&self, x: &[T; A]) -> [T; D] {
-        self.2.linear(&self.1.tanh(&self.0.tanh(x)))
+    fn forward<K: Kernels>(&self, k: K, x: &[T; A]) -> [T; D] {
+        self.2.linear(k, &self.1.tanh(k, &self.0.tanh(k, x)))
     }
     #[inline(always)]
-    fn forward_batch<const K: usize>(layers: [&Self; K], x: &[T; A]) -> [[T; D]; K] {
-        let h1 = Dense::tanh_batch(layers.map(|l| &l.0), &[*x; K]);
-        let h2 = Dense::tanh_batch(layers.map(|l| &l.1), &h1);
-        core::array::from_fn(|k| layers[k].2.linear(&h2[k]))
+    fn forward_batch<K: Kernels, const N: usize>(
+        k: K,
+        layers: [&Self; N],
+        x: &[T; A],
+    ) -> [[T; D]; N] {
+        let h1 = Dense::tanh_batch(k, layers.map(|l| &l.0), &[*x; N]);
+        let h2 = Dense::tanh_batch(k, layers.map(|l| &l.1), &h1);
+        core::array::from_fn(|n| layers[n].2.linear(k, &h2[n]))
     }
     fn layer(&mut self, k: usize) -> (&mut [T], &mut [T]) {
         match k {
@@ -395,8 +419,9 @@ impl<T: Real, const A: usize, const B: usize, const C: usize, const D: usize, co
         )
     }
     #[inline(always)]
-    fn forward(&self, x: &[T; A]) -> [T; E] {
-        self.3.linear(&self.2.tanh(&self.1.tanh(&self.0.tanh(x))))
+    fn forward<K: Kernels>(&self, k: K, x: &[T; A]) -> [T; E] {
+        let h = self.1.tanh(k, &self.0.tanh(k, x));
+        self.3.linear(k, &self.2.tanh(k, &h))
     }
     fn layer(&mut self, k: usize) -> (&mut [T], &mut [T]) {
         match k {
@@ -504,8 +529,8 @@ impl<T: Real, const IN: usize, const OUT: usize, L: Layers<T, IN, OUT>> Net<T>
     }
 
     #[inline(always)]
-    fn evaluate(&self, window: &[T], out: &mut [T; OutputId::COUNT]) {
-        self.evaluate_then(window, out, |_, _| {});
+    fn evaluate<K: Kernels>(&self, k: K, window: &[T], out: &mut [T; OutputId::COUNT]) {
+        self.evaluate_then(k, window, out, |_, _| {});
     }
 
     fn input_scaling(&self) -> (&[T], &[T]) {
@@ -521,8 +546,9 @@ impl<T: Real, const IN: usize, const OUT: usize, L: Layers<T, IN, OUT>> Net<T>
     }
 
     #[inline(always)]
-    fn evaluate_then<F: FnOnce(&[T], &mut [T; OutputId::COUNT])>(
+    fn evaluate_then<K: Kernels, F: FnOnce(&[T], &mut [T; OutputId::COUNT])>(
         &self,
+        k: K,
         window: &[T],
         out: &mut [T; OutputId::COUNT],
         then: F,
@@ -535,13 +561,14 @@ impl<T: Real, const IN: usize, const OUT: usize, L: Layers<T, IN, OUT>> Net<T>
             &self.in_gain,
             &mut x,
         );
-        self.forward(&x, out);
+        self.forward(k, &x, out);
         then(&x, out);
     }
 
     #[inline(always)]
-    fn evaluate_batch<const K: usize>(
-        nets: [&Self; K],
+    fn evaluate_batch<K: Kernels, const N: usize>(
+        k: K,
+        nets: [&Self; N],
         window: &[T],
         out: &mut [T; OutputId::COUNT],
     ) {
@@ -556,17 +583,23 @@ impl<T: Real, const IN: usize, const OUT: usize, L: Layers<T, IN, OUT>> Net<T>
             &first.in_gain,
             &mut x,
         );
-        let y = L::forward_batch(nets.map(|n| &n.layers), &x);
+        let y = L::forward_batch(k, nets.map(|n| &n.layers), &x);
         for (n, y) in nets.iter().zip(&y) {
             n.scale_outputs(y, out);
         }
     }
 
     #[inline(always)]
-    fn evaluate_scaled(&self, x: &[T], window: &[T], out: &mut [T; OutputId::COUNT]) {
+    fn evaluate_scaled<K: Kernels>(
+        &self,
+        k: K,
+        x: &[T],
+        window: &[T],
+        out: &mut [T; OutputId::COUNT],
+    ) {
         match <&[T; IN]>::try_from(x) {
-            Ok(x) => self.forward(x, out),
-            Err(_) => self.evaluate(window, out),
+            Ok(x) => self.forward(k, x, out),
+            Err(_) => self.evaluate(k, window, out),
         }
     }
 }
@@ -574,8 +607,8 @@ impl<T: Real, const IN: usize, const OUT: usize, L: Layers<T, IN, OUT>> Net<T>
 impl<T: Real, const IN: usize, const OUT: usize, L: Layers<T, IN, OUT>> FixedNet<T, IN, OUT, L> {
     /// The layers and the output scaling, on scaled inputs.
     #[inline(always)]
-    fn forward(&self, x: &[T; IN], out: &mut [T; OutputId::COUNT]) {
-        self.scale_outputs(&self.layers.forward(x), out);
+    fn forward<K: Kernels>(&self, k: K, x: &[T; IN], out: &mut [T; OutputId::COUNT]) {
+        self.scale_outputs(&self.layers.forward(k, x), out);
     }
 
     #[inline(always)]
@@ -719,7 +752,8 @@ impl<T: Real, const P: usize, const W: usize, const L: usize> Net<T> for Bounded
         &self.outputs[..self.n_out]
     }
 
-    fn evaluate(&self, window: &[T], out: &mut [T; OutputId::COUNT]) {
+    #[inline(always)]
+    fn evaluate<K: Kernels>(&self, k: K, window: &[T], out: &mut [T; OutputId::COUNT]) {
         let mut bufs = [[T::ZERO; W]; 2];
         let [first, second] = &mut bufs;
         // Ping-pong between two buffers by swapping the references, not the arrays.
@@ -732,8 +766,8 @@ impl<T: Real, const P: usize, const W: usize, const L: usize> Net<T> for Bounded
             &self.in_gain[..n],
             &mut src[..n],
         );
-        for k in 0..self.n_layers {
-            let (i, o, off) = self.dims[k];
+        for layer in 0..self.n_layers {
+            let (i, o, off) = self.dims[layer];
             let w = &self.params[off..off + i * o];
             let bias = &self.params[off + i * o..off + i * o + o];
             let narrow = is_narrow(i, o);
@@ -741,11 +775,11 @@ impl<T: Real, const P: usize, const W: usize, const L: usize> Net<T> for Bounded
                 *yj = if narrow {
                     narrow_row(bj, row, &src[..i])
                 } else {
-                    T::dot(bj, row, &src[..i])
+                    T::dot(k, bj, row, &src[..i])
                 };
             }
-            if k + 1 < self.n_layers {
-                T::tanh_in_place(&mut dst[..o]);
+            if layer + 1 < self.n_layers {
+                T::tanh_in_place(k, &mut dst[..o]);
             }
             core::mem::swap(&mut src, &mut dst);
         }

@@ -6,6 +6,7 @@ use core::any::Any;
 use crate::columns::{OutputId, Tap};
 use crate::error::LoadError;
 use crate::header::SafeTensors;
+use crate::kernels::Kernels;
 use crate::load::check_net_name;
 use crate::net::{BoundedNet, Net, same_inputs};
 use crate::real::Real;
@@ -21,7 +22,7 @@ pub trait NetSet<T: Real> {
     fn for_each_tap(&self, f: &mut dyn FnMut(Tap));
     fn for_each_output(&self, f: &mut dyn FnMut(OutputId));
     /// Runs every net on `window` (see [`Net::evaluate`]).
-    fn evaluate(&self, window: &[T], out: &mut [T; OutputId::COUNT]);
+    fn evaluate<K: Kernels>(&self, k: K, window: &[T], out: &mut [T; OutputId::COUNT]);
 }
 
 fn count_names(names: &str) -> usize {
@@ -73,7 +74,7 @@ macro_rules! tuple_net_set {
             /// three-net push.
             #[inline(always)]
             #[allow(unused_variables)]
-            fn evaluate(&self, window: &[T], out: &mut [T; OutputId::COUNT]) {
+            fn evaluate<K: Kernels>(&self, k: K, window: &[T], out: &mut [T; OutputId::COUNT]) {
                 // Nets of the same type sharing their inputs (the thesis's three) run as a
                 // batch; the type test is on constants and folds away.
                 let same = || -> Option<[&$first; $n]> {
@@ -85,15 +86,15 @@ macro_rules! tuple_net_set {
                 };
                 if $n > 1 {
                     if let Some(nets) = same() {
-                        return $first::evaluate_batch(nets, window, out);
+                        return $first::evaluate_batch(k, nets, window, out);
                     }
                 }
-                self.0.evaluate_then(window, out, |x, out| {
+                self.0.evaluate_then(k, window, out, |x, out| {
                     $(
                         if self.$idx.shared_inputs() {
-                            self.$idx.evaluate_scaled(x, window, out);
+                            self.$idx.evaluate_scaled(k, x, window, out);
                         } else {
-                            self.$idx.evaluate(window, out);
+                            self.$idx.evaluate(k, window, out);
                         }
                     )*
                 });
@@ -159,9 +160,10 @@ impl<T: Real, const P: usize, const W: usize, const L: usize, const K: usize> Ne
             .for_each(|n| n.outputs().iter().for_each(|&o| f(o)));
     }
 
-    fn evaluate(&self, window: &[T], out: &mut [T; OutputId::COUNT]) {
+    #[inline(always)]
+    fn evaluate<S: Kernels>(&self, k: S, window: &[T], out: &mut [T; OutputId::COUNT]) {
         for net in self.nets() {
-            net.evaluate(window, out);
+            net.evaluate(k, window, out);
         }
     }
 }

@@ -4,6 +4,7 @@ use core::fmt::Debug;
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
 use crate::columns::Report;
+use crate::kernels::Kernels;
 use crate::{simd, trig};
 
 mod sealed {
@@ -45,14 +46,20 @@ pub trait Real:
     fn tanh(self) -> Self;
     fn atan2(self, x: Self) -> Self;
     fn sqrt(self) -> Self;
-    /// `bias + w·x` with four partial sums in a fixed order (see `simd::dot_portable`); SSE2 for
-    /// `f32` on x86-64, the same bits everywhere.
-    fn dot(bias: Self, w: &[Self], x: &[Self]) -> Self;
+    /// `bias + w·x` with eight partial sums in a fixed order (see `simd::dot_portable`); in the
+    /// kernels `k` for `f32`, the same bits everywhere.
+    fn dot<K: Kernels>(k: K, bias: Self, w: &[Self], x: &[Self]) -> Self;
     /// `b + W·x` for a layer of fewer than `simd::NARROW` inputs from input-major weights, one
-    /// sequential sum per output (see `simd::narrow_portable`); SSE2 for `f32` on x86-64.
-    fn narrow<const OUT: usize>(b: &[Self; OUT], wt: &[[Self; OUT]], x: &[Self]) -> [Self; OUT];
-    /// [`tanh`](Self::tanh) of every element of a layer, four lanes at a time for `f32`.
-    fn tanh_in_place(v: &mut [Self]);
+    /// sequential sum per output (see `simd::narrow_portable`); in the kernels `k` for `f32`.
+    fn narrow<K: Kernels, const OUT: usize>(
+        k: K,
+        b: &[Self; OUT],
+        wt: &[[Self; OUT]],
+        x: &[Self],
+    ) -> [Self; OUT];
+    /// [`tanh`](Self::tanh) of every element of a layer, four or eight lanes at a time for
+    /// `f32`.
+    fn tanh_in_place<K: Kernels>(k: K, v: &mut [Self]);
     /// `t = (f − lo)·gain − 1` lane by lane (an input scaled to [−1, 1]); one SSE2 register for
     /// `f32` on x86-64, the same bits everywhere.
     fn scale4(t: &mut [Self; 4], f: &[Self; 4], lo: &[Self; 4], gain: &[Self; 4]);
@@ -102,16 +109,21 @@ impl Real for f32 {
         simd::sqrt_f32(self)
     }
     #[inline(always)]
-    fn dot(bias: Self, w: &[Self], x: &[Self]) -> Self {
-        simd::dot_f32(bias, w, x)
+    fn dot<K: Kernels>(k: K, bias: Self, w: &[Self], x: &[Self]) -> Self {
+        k.dot_f32(bias, w, x)
     }
     #[inline(always)]
-    fn narrow<const OUT: usize>(b: &[Self; OUT], wt: &[[Self; OUT]], x: &[Self]) -> [Self; OUT] {
-        simd::narrow_f32(b, wt, x)
+    fn narrow<K: Kernels, const OUT: usize>(
+        k: K,
+        b: &[Self; OUT],
+        wt: &[[Self; OUT]],
+        x: &[Self],
+    ) -> [Self; OUT] {
+        k.narrow_f32(b, wt, x)
     }
     #[inline(always)]
-    fn tanh_in_place(v: &mut [Self]) {
-        simd::tanh_f32_in_place(v)
+    fn tanh_in_place<K: Kernels>(k: K, v: &mut [Self]) {
+        k.tanh_f32_in_place(v)
     }
     #[inline(always)]
     fn scale4(t: &mut [Self; 4], f: &[Self; 4], lo: &[Self; 4], gain: &[Self; 4]) {
@@ -163,15 +175,20 @@ impl Real for f64 {
         simd::sqrt_f64(self)
     }
     #[inline(always)]
-    fn dot(bias: Self, w: &[Self], x: &[Self]) -> Self {
+    fn dot<K: Kernels>(_: K, bias: Self, w: &[Self], x: &[Self]) -> Self {
         simd::dot_portable(bias, w, x)
     }
     #[inline(always)]
-    fn narrow<const OUT: usize>(b: &[Self; OUT], wt: &[[Self; OUT]], x: &[Self]) -> [Self; OUT] {
+    fn narrow<K: Kernels, const OUT: usize>(
+        _: K,
+        b: &[Self; OUT],
+        wt: &[[Self; OUT]],
+        x: &[Self],
+    ) -> [Self; OUT] {
         simd::narrow_portable(b, wt, x)
     }
     #[inline(always)]
-    fn tanh_in_place(v: &mut [Self]) {
+    fn tanh_in_place<K: Kernels>(_: K, v: &mut [Self]) {
         for y in v {
             *y = libm::tanh(*y);
         }

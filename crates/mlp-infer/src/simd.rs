@@ -10,10 +10,9 @@
 //! configuration guarantees (see `sse`), and the `movups` load and store of a four-element array
 //! (`_mm_set_ps` and lane extraction, the safe alternatives, compiled to four scalar moves each).
 //!
-//! A build that enables AVX (`RUSTFLAGS="-C target-cpu=native"` on a CPU with it) uses the
-//! eight-lane forms of `avx` instead, again with the same bits. The choice is made at compile
-//! time rather than by detecting the CPU at run time: a kernel only gets inlined into the layer
-//! loops of a caller compiled with its features, and relay software is built for its target.
+//! The eight-lane forms of `avx`, again with the same bits, are what a build that enables AVX
+//! uses statically (`-C target-cpu=native` on a CPU with it), and what [`crate::kernels::Avx`]
+//! runs when a default build finds AVX at run time.
 //!
 //! [`FixedNet`]: crate::FixedNet
 //! [`BoundedNet`]: crate::BoundedNet
@@ -120,9 +119,8 @@ pub(crate) fn tanh_f32_portable(v: &mut [f32]) {
     }
 }
 
-// In other builds only the tests use it (on a CPU that has AVX).
-#[cfg(all(target_arch = "x86_64", any(test, target_feature = "avx")))]
-mod avx;
+#[cfg(target_arch = "x86_64")]
+pub(crate) mod avx;
 
 // The kernels this build uses: eight lanes with AVX, else four with SSE2, else portable (below).
 #[cfg(all(target_arch = "x86_64", target_feature = "avx"))]
@@ -312,6 +310,22 @@ mod sse {
             even = _mm_add_ps(even, _mm_mul_ps(load(a0), load(b0)));
             odd = _mm_add_ps(odd, _mm_mul_ps(load(a1), load(b1)));
         }
+        finish(even, odd, w4_rest, x4_rest, w_rest, x_rest)
+    }
+
+    /// The end of a dot whose pairs of blocks are summed in `even` and `odd`: the last block
+    /// of four (if any) into `even`, the lanes reduced in [`super::dot_portable`]'s order, then
+    /// the scalar tail.
+    #[target_feature(enable = "sse2")]
+    #[inline]
+    fn finish(
+        mut even: __m128,
+        odd: __m128,
+        w4_rest: &[[f32; LANES]],
+        x4_rest: &[[f32; LANES]],
+        w_rest: &[f32],
+        x_rest: &[f32],
+    ) -> f32 {
         for (a, b) in w4_rest.iter().zip(x4_rest) {
             even = _mm_add_ps(even, _mm_mul_ps(load(a), load(b)));
         }

@@ -1,5 +1,6 @@
 //! Eight-lane AVX forms of the SSE2 kernels, used by builds that enable AVX (`-C
-//! target-cpu=native` on a CPU that has it, or `-C target-feature=+avx`).
+//! target-cpu=native` on a CPU that has it, or `-C target-feature=+avx`), and by default builds
+//! through [`crate::kernels::Avx`] when the CPU has AVX.
 //!
 //! They give the bits of the SSE2 and portable forms, so a model evaluates identically whichever
 //! build runs it: the dot's eight partial sums are already two four-lane registers over
@@ -7,9 +8,9 @@
 //! eight-lane register over blocks of eight; the narrow product and tanh work lane by lane. No
 //! FMA: a fused multiply-add rounds once where the other forms round twice.
 //!
-//! The kernels are `#[target_feature(enable = "avx")]` functions. The safe wrappers exist only
-//! in builds where AVX is enabled statically; tests call the kernels directly after checking
-//! the CPU has AVX.
+//! The kernels are `#[target_feature(enable = "avx")]` functions. The safe wrappers below exist
+//! only in builds where AVX is enabled statically; elsewhere `kernels::Avx` calls the kernels,
+//! its existence proving the CPU has AVX.
 
 use core::arch::x86_64::{
     __m256, _mm_add_ps, _mm_add_ss, _mm_cvtss_f32, _mm_loadu_ps, _mm_movehl_ps, _mm_mul_ps,
@@ -39,15 +40,30 @@ fn store8(v: __m256, a: &mut [f32; WIDE]) {
 /// [`super::dot_portable`]: lanes 0–3 of `acc` are its `even` sums, lanes 4–7 its `odd` ones.
 #[target_feature(enable = "avx")]
 #[inline]
-pub(super) fn dot(bias: f32, w: &[f32], x: &[f32]) -> f32 {
+pub(crate) fn dot(bias: f32, w: &[f32], x: &[f32]) -> f32 {
     let (w8, w_rest8) = w.as_chunks::<WIDE>();
     let (x8, x_rest8) = x.as_chunks::<WIDE>();
-    let (w4, w_rest) = w_rest8.as_chunks::<4>();
-    let (x4, x_rest) = x_rest8.as_chunks::<4>();
-    let mut acc = _mm256_setr_ps(bias, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+    let mut acc = start(bias);
     for (a, b) in w8.iter().zip(x8) {
         acc = _mm256_add_ps(acc, _mm256_mul_ps(load8(a), load8(b)));
     }
+    finish(acc, w_rest8, x_rest8)
+}
+
+/// The dot's eight chains with the bias at the start of lane 0.
+#[target_feature(enable = "avx")]
+#[inline]
+fn start(bias: f32) -> __m256 {
+    _mm256_setr_ps(bias, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
+}
+
+/// The end of a dot whose blocks of eight are summed in `acc`: the last block of four (if any)
+/// into the even sums, the lanes reduced in [`super::dot_portable`]'s order, the scalar tail.
+#[target_feature(enable = "avx")]
+#[inline]
+fn finish(acc: __m256, w_rest8: &[f32], x_rest8: &[f32]) -> f32 {
+    let (w4, w_rest) = w_rest8.as_chunks::<4>();
+    let (x4, x_rest) = x_rest8.as_chunks::<4>();
     let mut even = _mm256_castps256_ps128(acc);
     let odd = _mm256_extractf128_ps::<1>(acc);
     // At most one block of four is left; like the portable form's, it goes to the even sums.
@@ -71,7 +87,7 @@ pub(super) fn dot(bias: f32, w: &[f32], x: &[f32]) -> f32 {
 /// [`super::narrow_portable`], eight outputs per register.
 #[target_feature(enable = "avx")]
 #[inline]
-pub(super) fn narrow<const OUT: usize>(y: &mut [f32; OUT], wt: &[[f32; OUT]], x: &[f32]) {
+pub(crate) fn narrow<const OUT: usize>(y: &mut [f32; OUT], wt: &[[f32; OUT]], x: &[f32]) {
     for (row, &xi) in wt.iter().zip(x) {
         let xv = _mm256_set1_ps(xi);
         let (y8, y_rest) = y.as_chunks_mut::<WIDE>();
@@ -108,7 +124,7 @@ fn tanh8(x: __m256) -> __m256 {
 /// tanh of every element, eight at a time; the last one to seven in one padded register.
 #[target_feature(enable = "avx")]
 #[inline]
-pub(super) fn tanh_layer(v: &mut [f32]) {
+pub(crate) fn tanh_layer(v: &mut [f32]) {
     let (chunks, rest) = v.as_chunks_mut::<WIDE>();
     for c in chunks {
         store8(tanh8(load8(c)), c);

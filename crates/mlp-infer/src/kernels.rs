@@ -1,0 +1,104 @@
+//! Which instruction set a push runs its layers in, chosen once when the estimator is made.
+//!
+//! [`Baseline`] is what the build enables for every function: SSE2 on x86-64 (AVX too when the
+//! build enables it, e.g. `-C target-cpu=native`), portable code elsewhere. [`Avx`] is the
+//! eight-lane form, used by a default x86-64 build when the CPU it runs on has AVX: relay
+//! software is rarely built for the exact CPU it ships on, and the eight lanes cut the thesis's
+//! three-net push by a fifth (README, Speed). Both give the same bits (tests in `simd`): no FMA,
+//! the same operations in the same order, so a model evaluates identically on every machine.
+//!
+//! A kernel only gets inlined into the layer loops of a caller compiled with its features, so the
+//! choice is a type parameter threaded down from the estimator's push: the push is compiled once
+//! for [`Baseline`] and once, inside a `#[target_feature(enable = "avx")]` function, for [`Avx`].
+
+use crate::simd;
+
+mod sealed {
+    pub trait Sealed {}
+    impl Sealed for super::Baseline {}
+    #[cfg(target_arch = "x86_64")]
+    impl Sealed for super::Avx {}
+}
+
+/// A set of `f32` kernels (`f64` runs the portable forms whatever the set). Sealed: a set is
+/// sound only if the CPU can run it, which [`Avx`] proves by being constructible.
+pub trait Kernels: sealed::Sealed + Copy {
+    /// `bias + w·x` (see `simd::dot_portable` for the order of the sums).
+    fn dot_f32(self, bias: f32, w: &[f32], x: &[f32]) -> f32;
+    /// `b + W·x` from input-major weights, one sequential sum per output.
+    fn narrow_f32<const OUT: usize>(
+        self,
+        b: &[f32; OUT],
+        wt: &[[f32; OUT]],
+        x: &[f32],
+    ) -> [f32; OUT];
+    /// [`crate::tanh_f32`] of every element.
+    fn tanh_f32_in_place(self, v: &mut [f32]);
+}
+
+/// The kernels the build enables statically (see the module doc).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Baseline;
+
+impl Kernels for Baseline {
+    #[inline(always)]
+    fn dot_f32(self, bias: f32, w: &[f32], x: &[f32]) -> f32 {
+        simd::dot_f32(bias, w, x)
+    }
+    #[inline(always)]
+    fn narrow_f32<const OUT: usize>(
+        self,
+        b: &[f32; OUT],
+        wt: &[[f32; OUT]],
+        x: &[f32],
+    ) -> [f32; OUT] {
+        simd::narrow_f32(b, wt, x)
+    }
+    #[inline(always)]
+    fn tanh_f32_in_place(self, v: &mut [f32]) {
+        simd::tanh_f32_in_place(v)
+    }
+}
+
+/// The eight-lane AVX kernels; a value exists only on a CPU (and OS) that runs AVX.
+#[cfg(target_arch = "x86_64")]
+#[derive(Debug, Clone, Copy)]
+pub struct Avx(());
+
+#[cfg(target_arch = "x86_64")]
+cpufeatures::new!(cpu_avx, "avx");
+
+#[cfg(target_arch = "x86_64")]
+impl Avx {
+    /// The AVX kernels if this CPU has AVX and the OS saves its registers (CPUID and XCR0,
+    /// checked by `cpufeatures`, no_std and cached after the first call).
+    pub fn detect() -> Option<Avx> {
+        cpu_avx::get().then_some(Avx(()))
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+impl Kernels for Avx {
+    #[inline(always)]
+    fn dot_f32(self, bias: f32, w: &[f32], x: &[f32]) -> f32 {
+        // SAFETY: `self` exists, so the CPU has AVX (`detect`).
+        unsafe { simd::avx::dot(bias, w, x) }
+    }
+    #[inline(always)]
+    fn narrow_f32<const OUT: usize>(
+        self,
+        b: &[f32; OUT],
+        wt: &[[f32; OUT]],
+        x: &[f32],
+    ) -> [f32; OUT] {
+        let mut y = *b;
+        // SAFETY: as in `dot_f32`.
+        unsafe { simd::avx::narrow(&mut y, wt, x) };
+        y
+    }
+    #[inline(always)]
+    fn tanh_f32_in_place(self, v: &mut [f32]) {
+        // SAFETY: as in `dot_f32`.
+        unsafe { simd::avx::tanh_layer(v) }
+    }
+}
