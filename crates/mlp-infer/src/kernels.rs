@@ -23,6 +23,8 @@ mod sealed {
 /// A set of `f32` kernels (`f64` runs the portable forms whatever the set). Sealed: a set is
 /// sound only if the CPU can run it, which [`Avx`] proves by being constructible.
 pub trait Kernels: sealed::Sealed + Copy {
+    /// `f32` lanes of one register of these kernels.
+    const F32_LANES: usize;
     /// `bias + w·x` (see `simd::dot_portable` for the order of the sums).
     fn dot_f32(self, bias: f32, w: &[f32], x: &[f32]) -> f32;
     /// `b + W·x` from input-major weights, one sequential sum per output.
@@ -41,6 +43,7 @@ pub trait Kernels: sealed::Sealed + Copy {
 pub struct Baseline;
 
 impl Kernels for Baseline {
+    const F32_LANES: usize = simd::F32_LANES;
     #[inline(always)]
     fn dot_f32(self, bias: f32, w: &[f32], x: &[f32]) -> f32 {
         simd::dot_f32(bias, w, x)
@@ -79,6 +82,7 @@ impl Avx {
 
 #[cfg(target_arch = "x86_64")]
 impl Kernels for Avx {
+    const F32_LANES: usize = 8;
     #[inline(always)]
     fn dot_f32(self, bias: f32, w: &[f32], x: &[f32]) -> f32 {
         // SAFETY: `self` exists, so the CPU has AVX (`detect`).

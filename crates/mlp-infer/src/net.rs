@@ -779,7 +779,11 @@ impl<T: Real, const P: usize, const W: usize, const L: usize> Net<T> for Bounded
                 };
             }
             if layer + 1 < self.n_layers {
-                T::tanh_in_place(k, &mut dst[..o]);
+                // Whole registers, past `o` into the unused part of the buffer: with AVX a
+                // runtime tail of one to seven was a `memcpy` into a padded register and back
+                // (80 ns of a bounded thesis push). The units past `o` are never read.
+                let blocks = o.next_multiple_of(T::tanh_lanes(k)).min(W);
+                T::tanh_in_place(k, &mut dst[..blocks]);
             }
             core::mem::swap(&mut src, &mut dst);
         }

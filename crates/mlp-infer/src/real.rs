@@ -60,6 +60,9 @@ pub trait Real:
     /// [`tanh`](Self::tanh) of every element of a layer, four or eight lanes at a time for
     /// `f32`.
     fn tanh_in_place<K: Kernels>(k: K, v: &mut [Self]);
+    /// How many elements [`tanh_in_place`](Self::tanh_in_place) takes at a time in the kernels
+    /// `k` (1 where it goes one by one).
+    fn tanh_lanes<K: Kernels>(k: K) -> usize;
     /// `t = (f − lo)·gain − 1` lane by lane (an input scaled to [−1, 1]); one SSE2 register for
     /// `f32` on x86-64, the same bits everywhere.
     fn scale4(t: &mut [Self; 4], f: &[Self; 4], lo: &[Self; 4], gain: &[Self; 4]);
@@ -126,6 +129,10 @@ impl Real for f32 {
         k.tanh_f32_in_place(v)
     }
     #[inline(always)]
+    fn tanh_lanes<K: Kernels>(_: K) -> usize {
+        K::F32_LANES
+    }
+    #[inline(always)]
     fn scale4(t: &mut [Self; 4], f: &[Self; 4], lo: &[Self; 4], gain: &[Self; 4]) {
         simd::scale4_f32(t, f, lo, gain)
     }
@@ -186,6 +193,10 @@ impl Real for f64 {
         x: &[Self],
     ) -> [Self; OUT] {
         simd::narrow_portable(b, wt, x)
+    }
+    #[inline(always)]
+    fn tanh_lanes<K: Kernels>(_: K) -> usize {
+        1
     }
     #[inline(always)]
     fn tanh_in_place<K: Kernels>(_: K, v: &mut [Self]) {

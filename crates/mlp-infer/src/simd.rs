@@ -60,6 +60,13 @@ pub(crate) fn dot_portable<T: Real>(bias: T, w: &[T], x: &[T]) -> T {
     total
 }
 
+/// `f32` lanes of the kernels this build uses statically.
+pub(crate) const F32_LANES: usize = if cfg!(all(target_arch = "x86_64", target_feature = "avx")) {
+    8
+} else {
+    LANES
+};
+
 /// Layers with fewer inputs than this and at least [`LANES`] outputs sum each output in plain
 /// input order (see [`narrow_portable`]); the others use [`dot_portable`]'s eight chains. The
 /// rule depends only on the layer's sizes, so compiled-size and bounded nets give the same bits.
