@@ -186,6 +186,9 @@ pub struct SynchronousMachine {
     isat_d: f64,
     isat_q: f64,
     omega_pu: f64,
+    /// `1/omega_pu`, taken when the speed is set: the next step's torque `Pm/ω` then
+    /// multiplies, and the division sits at the end of this step, off the governor's path.
+    inv_omega_pu: f64,
     omega_prev_pu: f64,
     delta_rad: f64,
     // Stator-side quantities at step n.
@@ -295,6 +298,7 @@ impl SynchronousMachine {
             isat_d: 0.0,
             isat_q: 0.0,
             omega_pu: 1.0,
+            inv_omega_pu: 1.0,
             omega_prev_pu: 1.0,
             delta_rad: 0.0,
             a_d: 0.0,
@@ -417,6 +421,7 @@ impl SynchronousMachine {
         self.u_q = iq + isq;
         self.delta_rad = delta;
         self.omega_pu = 1.0;
+        self.inv_omega_pu = 1.0;
         self.omega_prev_pu = 1.0;
         self.id_pu = id;
         self.iq_pu = iq;
@@ -652,11 +657,12 @@ impl NortonDevice for SynchronousMachine {
         // The swing equation, trapezoidal.
         let dw = self.omega_pu - 1.0;
         // Both torques Pm/ω are taken at the old speed (explicit in ω, as before).
-        let tm_sum = (pm + self.pm_pu) / self.omega_pu;
+        let tm_sum = (pm + self.pm_pu) * self.inv_omega_pu;
         let dw_new = (dw * self.swing_keep + 0.5 * (tm_sum - te - self.te_pu)) * self.swing_inv_den;
         self.delta_rad += self.half_omega0_h * (dw_new + dw);
         self.omega_prev_pu = self.omega_pu;
         self.omega_pu = 1.0 + dw_new;
+        self.inv_omega_pu = 1.0 / self.omega_pu;
         self.pm_pu = pm;
         self.te_pu = te;
 
@@ -675,5 +681,33 @@ impl NortonDevice for SynchronousMachine {
             .abc_of(psi_d + self.l_bar * id, psi_q + self.l_bar * iq);
         self.stator.set_history_gv(i, gv, e);
         self.prepare_free_flux();
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn torque_through_the_kept_reciprocal_of_speed_is_within_an_ulp_of_the_division() {
+        // Reference: the division `(Pm(n+1) + Pm(n))/ω` the swing equation took before
+        // `inv_omega_pu`. `x·fl(1/ω)` carries two roundings instead of one: within 2 ulp of
+        // the quotient (relative 2·2⁻⁵²), swept over speeds ±20 % around synchronous and
+        // mechanical powers from reverse to twice rated. (In the swing update this term is
+        // then summed with `Δω·(2H/h − D/2)`, thousands of times larger during a swing,
+        // which is why the bench runs' trajectory hashes did not change.)
+        let mut worst = 0.0f64;
+        for wi in 0..=4000 {
+            let omega = 0.8 + 0.4 * f64::from(wi) / 4000.0;
+            let inv = 1.0 / omega;
+            for pi in 0..=400 {
+                let pm_sum = -1.0 + 5.0 * f64::from(pi) / 400.0 + 1e-3;
+                let old = pm_sum / omega;
+                let new = pm_sum * inv;
+                worst = worst.max(((new - old) / old).abs());
+            }
+        }
+        assert!(
+            worst <= 2.0 * f64::EPSILON,
+            "worst relative difference {worst:e}"
+        );
     }
 }
