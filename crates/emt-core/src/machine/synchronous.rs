@@ -186,9 +186,6 @@ pub struct SynchronousMachine {
     isat_d: f64,
     isat_q: f64,
     omega_pu: f64,
-    /// `1/omega_pu`, taken when the speed is set: the next step's torque `Pm/ω` then
-    /// multiplies, and the division sits at the end of this step, off the governor's path.
-    inv_omega_pu: f64,
     omega_prev_pu: f64,
     delta_rad: f64,
     // Stator-side quantities at step n.
@@ -298,7 +295,6 @@ impl SynchronousMachine {
             isat_d: 0.0,
             isat_q: 0.0,
             omega_pu: 1.0,
-            inv_omega_pu: 1.0,
             omega_prev_pu: 1.0,
             delta_rad: 0.0,
             a_d: 0.0,
@@ -421,7 +417,6 @@ impl SynchronousMachine {
         self.u_q = iq + isq;
         self.delta_rad = delta;
         self.omega_pu = 1.0;
-        self.inv_omega_pu = 1.0;
         self.omega_prev_pu = 1.0;
         self.id_pu = id;
         self.iq_pu = iq;
@@ -611,6 +606,10 @@ impl NortonDevice for SynchronousMachine {
         // of dependent divisions; issued ahead of the stator and rotor work, that latency
         // overlaps it instead of holding up the swing equation at the end.
         let pm = self.governor.step(self.omega_pu - 1.0);
+        // The torque Pm/ω of the swing equation below takes 1/ω (old speed) from here: the
+        // division runs alongside the governor, instead of after it on the path to the new
+        // speed (and not at the end of the step, where it would hold up its retirement).
+        let inv_omega = 1.0 / self.omega_pu;
         let inv_vb = self.inv_v_base;
         let v = [
             v_terminal_v[0] * inv_vb,
@@ -657,12 +656,11 @@ impl NortonDevice for SynchronousMachine {
         // The swing equation, trapezoidal.
         let dw = self.omega_pu - 1.0;
         // Both torques Pm/ω are taken at the old speed (explicit in ω, as before).
-        let tm_sum = (pm + self.pm_pu) * self.inv_omega_pu;
+        let tm_sum = (pm + self.pm_pu) * inv_omega;
         let dw_new = (dw * self.swing_keep + 0.5 * (tm_sum - te - self.te_pu)) * self.swing_inv_den;
         self.delta_rad += self.half_omega0_h * (dw_new + dw);
         self.omega_prev_pu = self.omega_pu;
         self.omega_pu = 1.0 + dw_new;
-        self.inv_omega_pu = 1.0 / self.omega_pu;
         self.pm_pu = pm;
         self.te_pu = te;
 
@@ -688,8 +686,8 @@ impl NortonDevice for SynchronousMachine {
 mod tests {
     #[test]
     fn torque_through_the_kept_reciprocal_of_speed_is_within_an_ulp_of_the_division() {
-        // Reference: the division `(Pm(n+1) + Pm(n))/ω` the swing equation took before
-        // `inv_omega_pu`. `x·fl(1/ω)` carries two roundings instead of one: within 2 ulp of
+        // Reference: the division `(Pm(n+1) + Pm(n))/ω` the swing equation took before it
+        // multiplied by `1/ω`. `x·fl(1/ω)` carries two roundings instead of one: within 2 ulp of
         // the quotient (relative 2·2⁻⁵²), swept over speeds ±20 % around synchronous and
         // mechanical powers from reverse to twice rated. (In the swing update this term is
         // then summed with `Δω·(2H/h − D/2)`, thousands of times larger during a swing,
