@@ -196,6 +196,23 @@ def test_push_matches_run_and_reset_restarts():
     assert est.push(reports[0]) is None
 
 
+def test_push_takes_lists_tuples_and_arrays_alike_and_checks_the_length():
+    # The binding reads lists item by item and everything else as a sequence: same estimates.
+    reports = synthetic_reports(20, seed=7)
+    data = to_bytes(thesis_nets(reports, torch.float32))
+    arr, lst, tup = Estimator(data), Estimator(data), Estimator(data)
+    for r in reports:
+        a, b, c = arr.push(r), lst.push(r.tolist()), tup.push(tuple(r.tolist()))
+        assert (a is None) == (b is None) == (c is None)
+        if a is not None:
+            assert a.delta_rad == b.delta_rad == c.delta_rad
+            assert a.omega_pu == b.omega_pu == c.omega_pu
+    with pytest.raises(ValueError, match="a report has 30 values, got 29"):
+        lst.push(reports[0].tolist()[:29])
+    with pytest.raises(TypeError):
+        lst.push(["not a number"] * 30)
+
+
 def test_non_finite_input_raises_and_bad_models_raise_clear_errors():
     reports = synthetic_reports(10, seed=6)
     data = to_bytes(thesis_nets(reports, torch.float32))

@@ -1,14 +1,15 @@
 //! `rotorest._rotorest.Estimator`: the `mlp-infer` streaming estimator for any model within a
 //! generous compiled capacity (so whatever `rotorest.export` writes for the thesis experiments
-//! loads), in float32 (as relays run it) or float64.
+//! loads), in float32 (as relays run it) or float64. The float32 models of the thesis's shapes
+//! run on compiled-size nets instead (the same bits, about twice as fast).
 
 use std::path::PathBuf;
 
-use mlp_infer::{BoundedNets, COLUMN_COUNT, COLUMNS, Estimate, Real};
+use mlp_infer::{BoundedNets, COLUMN_COUNT, COLUMNS, Estimate, Mlp2, NetSet, PushError, Real};
 use numpy::{PyArray1, PyReadonlyArray2};
 use pyo3::exceptions::{PyOSError, PyValueError};
 use pyo3::prelude::*;
-use pyo3::types::{PyBytes, PyDict};
+use pyo3::types::{PyBytes, PyDict, PyList};
 
 /// Capacity: 4 nets of up to 8192 parameters, layers up to 128 wide, 8 layers, inputs back to
 /// `@t-15`. The thesis's largest (90-input, two hidden layers of 30) needs 3 700 parameters.
@@ -20,9 +21,59 @@ const HISTORY: usize = 16;
 
 type Core<T> = mlp_infer::Estimator<T, BoundedNets<T, PARAMS, WIDTH, LAYERS, NETS>, HISTORY>;
 
-enum Inner {
-    F32(Box<Core<f32>>),
-    F64(Box<Core<f64>>),
+/// Compiled-size estimators for the shapes `rotorest.experiments` trains most: the thesis's
+/// three 60-10-10 nets (polar or rectangular inputs at t and t−2) and rotorest's best
+/// estimator, one 90-32-32-3 net. A model of another shape runs on [`Core`].
+type Thesis = mlp_infer::Estimator<
+    f32,
+    (
+        Mlp2<f32, 60, 10, 10, 1>,
+        Mlp2<f32, 60, 10, 10, 1>,
+        Mlp2<f32, 60, 10, 10, 1>,
+    ),
+    3,
+>;
+type MultiRect = mlp_infer::Estimator<f32, (Mlp2<f32, 90, 32, 32, 3>,), 3>;
+
+/// What a Python `Estimator` runs: one of the estimators above behind one interface.
+trait Engine: Send + Sync {
+    fn push(&mut self, report: &[f64; COLUMN_COUNT]) -> Result<Option<PyEstimate>, PushError>;
+    fn reset(&mut self);
+    fn warmup_remaining(&self) -> usize;
+}
+
+impl<T: Real, N: NetSet<T> + Send + Sync, const D: usize> Engine for mlp_infer::Estimator<T, N, D> {
+    fn push(&mut self, report: &[f64; COLUMN_COUNT]) -> Result<Option<PyEstimate>, PushError> {
+        let r: [T; COLUMN_COUNT] = report.map(T::from_f64);
+        mlp_infer::Estimator::push(self, &r).map(|o| o.as_ref().map(to_py))
+    }
+    fn reset(&mut self) {
+        mlp_infer::Estimator::reset(self)
+    }
+    fn warmup_remaining(&self) -> usize {
+        mlp_infer::Estimator::warmup_remaining(self)
+    }
+}
+
+/// The widths of each net of a bounded estimator, input first.
+fn widths<T: Real>(core: &Core<T>) -> Vec<Vec<u32>> {
+    core.nets()
+        .nets()
+        .iter()
+        .map(|n| n.widths().as_slice().to_vec())
+        .collect()
+}
+
+/// The fastest engine for `bytes`, already loaded as `bounded`: a compiled-size one when the
+/// model has its shape (its `from_safetensors` refuses any other), else `bounded` itself.
+fn engine_f32(bytes: &[u8], bounded: Box<Core<f32>>) -> Box<dyn Engine> {
+    if let Ok(e) = Thesis::from_safetensors(bytes) {
+        return Box::new(e);
+    }
+    if let Ok(e) = MultiRect::from_safetensors(bytes) {
+        return Box::new(e);
+    }
+    bounded
 }
 
 /// Streaming rotor-state estimator loaded from a ``rotorest-mlp`` safetensors file
@@ -34,7 +85,10 @@ enum Inner {
 /// ``(n, 30)`` array and returns a dict of ``(n,)`` arrays (NaN where no estimate).
 #[pyclass(module = "rotorest._rotorest", name = "Estimator")]
 pub struct PyEstimator {
-    inner: Inner,
+    engine: Box<dyn Engine>,
+    dtype: &'static str,
+    layer_widths: Vec<Vec<u32>>,
+    reports_needed: usize,
 }
 
 /// One estimate; fields the model does not produce are ``None``.
@@ -117,23 +171,31 @@ fn row(e: &PyEstimate) -> [f64; 9] {
     .map(|v| v.unwrap_or(f64::NAN))
 }
 
-fn push_one<T: Real>(
-    core: &mut Core<T>,
-    report: &[f64; COLUMN_COUNT],
-) -> PyResult<Option<PyEstimate>> {
-    let r: [T; COLUMN_COUNT] = report.map(T::from_f64);
-    core.push(&r)
-        .map(|o| o.as_ref().map(to_py))
-        .map_err(|e| PyValueError::new_err(e.to_string()))
-}
-
 impl PyEstimator {
     fn push_f64(&mut self, report: &[f64; COLUMN_COUNT]) -> PyResult<Option<PyEstimate>> {
-        match &mut self.inner {
-            Inner::F32(c) => push_one(c, report),
-            Inner::F64(c) => push_one(c, report),
-        }
+        self.engine
+            .push(report)
+            .map_err(|e| PyValueError::new_err(e.to_string()))
     }
+}
+
+/// A report from a list of 30 floats by borrowing its items (faster than the generic sequence
+/// conversion, which the other inputs, e.g. numpy arrays and tuples, still take).
+fn report_of(obj: &Bound<'_, PyAny>) -> PyResult<[f64; COLUMN_COUNT]> {
+    if let Ok(list) = obj.cast::<PyList>() {
+        if list.len() != COLUMN_COUNT {
+            return Err(PyValueError::new_err(format!(
+                "a report has {COLUMN_COUNT} values, got {}",
+                list.len()
+            )));
+        }
+        let mut r = [0.0; COLUMN_COUNT];
+        for (v, item) in r.iter_mut().zip(list.iter()) {
+            *v = item.extract()?;
+        }
+        return Ok(r);
+    }
+    obj.extract()
 }
 
 #[pymethods]
@@ -153,16 +215,21 @@ impl PyEstimator {
                 .map_err(|e| PyOSError::new_err(format!("cannot read '{}': {e}", path.display())))?
         };
         let err = |e: mlp_infer::LoadError| PyValueError::new_err(format!("invalid model: {e}"));
-        let inner = match dtype {
+        // The bounded estimator loads every valid model and names what is wrong with the others;
+        // a compiled-size one then takes its place where the shape allows.
+        let (engine, dtype, layer_widths, reports_needed): (Box<dyn Engine>, _, _, _) = match dtype
+        {
             "float32" | "f32" => {
                 let mut c = Box::new(Core::<f32>::empty());
                 c.load(&bytes).map_err(err)?;
-                Inner::F32(c)
+                let (w, n) = (widths(&c), c.reports_needed());
+                (engine_f32(&bytes, c), "float32", w, n)
             }
             "float64" | "f64" => {
                 let mut c = Box::new(Core::<f64>::empty());
                 c.load(&bytes).map_err(err)?;
-                Inner::F64(c)
+                let (w, n) = (widths(&c), c.reports_needed());
+                (c, "float64", w, n)
             }
             other => {
                 return Err(PyValueError::new_err(format!(
@@ -170,14 +237,19 @@ impl PyEstimator {
                 )));
             }
         };
-        Ok(PyEstimator { inner })
+        Ok(PyEstimator {
+            engine,
+            dtype,
+            layer_widths,
+            reports_needed,
+        })
     }
 
     /// One report (30 floats in ``COLUMNS`` order) → ``Estimate`` or ``None`` while warming up.
     /// Raises ``ValueError`` for a non-finite input the model uses (the lag history restarts) or a
     /// non-finite net output.
-    fn push(&mut self, report: [f64; COLUMN_COUNT]) -> PyResult<Option<PyEstimate>> {
-        self.push_f64(&report)
+    fn push(&mut self, report: &Bound<'_, PyAny>) -> PyResult<Option<PyEstimate>> {
+        self.push_f64(&report_of(report)?)
     }
 
     /// ``push`` over the rows of an ``(n, 30)`` array without the GIL; returns a dict of ``(n,)``
@@ -225,56 +297,31 @@ impl PyEstimator {
 
     /// Forgets the report history and δ's unwrap state.
     fn reset(&mut self) {
-        match &mut self.inner {
-            Inner::F32(c) => c.reset(),
-            Inner::F64(c) => c.reset(),
-        }
+        self.engine.reset();
     }
 
     /// Reports needed before the first estimate (deepest lag + 1).
     #[getter]
     fn reports_needed(&self) -> usize {
-        match &self.inner {
-            Inner::F32(c) => c.reports_needed(),
-            Inner::F64(c) => c.reports_needed(),
-        }
+        self.reports_needed
     }
 
     /// Reports still needed before estimates come out.
     #[getter]
     fn warmup_remaining(&self) -> usize {
-        match &self.inner {
-            Inner::F32(c) => c.warmup_remaining(),
-            Inner::F64(c) => c.warmup_remaining(),
-        }
+        self.engine.warmup_remaining()
     }
 
     /// ``"float32"`` or ``"float64"``.
     #[getter]
     fn dtype(&self) -> &'static str {
-        match &self.inner {
-            Inner::F32(_) => "float32",
-            Inner::F64(_) => "float64",
-        }
+        self.dtype
     }
 
     /// Layer widths of each net, input first, in file order.
     #[getter]
     fn layer_widths(&self) -> Vec<Vec<u32>> {
-        match &self.inner {
-            Inner::F32(c) => c
-                .nets()
-                .nets()
-                .iter()
-                .map(|n| n.widths().as_slice().to_vec())
-                .collect(),
-            Inner::F64(c) => c
-                .nets()
-                .nets()
-                .iter()
-                .map(|n| n.widths().as_slice().to_vec())
-                .collect(),
-        }
+        self.layer_widths.clone()
     }
 
     fn __repr__(&self) -> String {
