@@ -111,6 +111,17 @@ impl AxisStepper {
     }
 }
 
+/// The trapezoidal swing equation's new speed deviation,
+/// `[Δω(2H/h − D/2) + (Tm,sum − Te(n) − Te(n+1))/2]/(2H/h + D/2)`, with the new electrical
+/// torque (the last operand to arrive: it ends the rotor and stator work) distributed out,
+/// so that it meets one product and one sum instead of five operations. The bracket then
+/// rounds differently, by a few ulp of its terms (tested against the undistributed form in
+/// `swing_step_distributed_matches_the_bracket`).
+#[inline(always)]
+fn swing_speed_step(dw: f64, keep: f64, inv_den: f64, tm_sum: f64, te_old: f64, te: f64) -> f64 {
+    (dw * keep + 0.5 * (tm_sum - te_old)) * inv_den - (0.5 * inv_den) * te
+}
+
 /// Which saturation law applies, decided once from the equivalent circuit.
 #[derive(Debug, Clone, Copy)]
 enum SaturationMode {
@@ -657,7 +668,14 @@ impl NortonDevice for SynchronousMachine {
         let dw = self.omega_pu - 1.0;
         // Both torques Pm/ω are taken at the old speed (explicit in ω, as before).
         let tm_sum = (pm + self.pm_pu) * inv_omega;
-        let dw_new = (dw * self.swing_keep + 0.5 * (tm_sum - te - self.te_pu)) * self.swing_inv_den;
+        let dw_new = swing_speed_step(
+            dw,
+            self.swing_keep,
+            self.swing_inv_den,
+            tm_sum,
+            self.te_pu,
+            te,
+        );
         self.delta_rad += self.half_omega0_h * (dw_new + dw);
         self.omega_prev_pu = self.omega_pu;
         self.omega_pu = 1.0 + dw_new;
@@ -684,6 +702,46 @@ impl NortonDevice for SynchronousMachine {
 
 #[cfg(test)]
 mod tests {
+    use super::swing_speed_step;
+
+    #[test]
+    fn swing_step_distributed_matches_the_bracket() {
+        // Reference: the form the swing equation had before, `(Δω·keep + (Tm − Te(n) −
+        // Te(n+1))/2)·inv_den`. Tolerance: 4 ulp of the terms' magnitude
+        // `(|Δω·keep| + (|Tm| + |Te(n)| + |Te(n+1)|)/2)·inv_den` (the distributed form moves
+        // Te(n+1)'s rounding out of the bracket). Swept over the bench machines' H = 3.2 s
+        // (keep, inv_den at 50 µs), speed deviations up to ±5 %, torques from reverse to
+        // twice rated with Te(n) and Te(n+1) close to Tm (steady) and far from it (a fault).
+        let h = 50e-6;
+        let (two_h_over_step, d) = (2.0 * 3.2 / h, 0.0);
+        let keep = two_h_over_step - 0.5 * d;
+        let inv_den = 1.0 / (two_h_over_step + 0.5 * d);
+        let mut worst = 0.0f64;
+        for di in -50..=50 {
+            let dw = f64::from(di) * 1e-3 + 1e-7;
+            for ti in 0..=30 {
+                let tm_sum = 2.0 * (-1.0 + 3.0 * f64::from(ti) / 30.0);
+                for (a, b) in [
+                    (0.5, 0.5),
+                    (0.5 + 1e-6, 0.5 - 2e-6),
+                    (0.1, 1.7),
+                    (-0.4, 0.0),
+                ] {
+                    let (te_old, te) = (a * tm_sum + 0.3, b * tm_sum - 0.1);
+                    let old = (dw * keep + 0.5 * (tm_sum - te_old - te)) * inv_den;
+                    let new = swing_speed_step(dw, keep, inv_den, tm_sum, te_old, te);
+                    let scale = ((dw * keep).abs()
+                        + 0.5 * (tm_sum.abs() + te_old.abs() + te.abs()))
+                        * inv_den;
+                    worst = worst.max((new - old).abs() / scale);
+                }
+            }
+        }
+        assert!(
+            worst <= 4.0 * f64::EPSILON,
+            "worst difference {worst:e} of the terms"
+        );
+    }
     #[test]
     fn torque_through_the_kept_reciprocal_of_speed_is_within_an_ulp_of_the_division() {
         // Reference: the division `(Pm(n+1) + Pm(n))/ω` the swing equation took before it
