@@ -78,6 +78,31 @@ impl Avx {
     pub fn detect() -> Option<Avx> {
         cpu_avx::get().then_some(Avx(()))
     }
+
+    /// [`detect`](Self::detect), except on the CPUs where the AVX kernels are the slower choice:
+    /// AMD's Zen and Zen+ (family 17h, models below 30h) split every 256-bit operation in two,
+    /// and there the eight-lane kernels measured 16 % slower than SSE2 (README, Speed).
+    pub fn preferred() -> Option<Avx> {
+        Self::detect().filter(|_| !splits_256_bit_operations())
+    }
+}
+
+/// Whether this is a Zen or Zen+ core (vendor "AuthenticAMD", family 17h, model < 30h).
+#[cfg(target_arch = "x86_64")]
+fn splits_256_bit_operations() -> bool {
+    use core::arch::x86_64::__cpuid;
+    let vendor = __cpuid(0);
+    let amd = (vendor.ebx, vendor.edx, vendor.ecx) == (0x6874_7541, 0x6974_6E65, 0x444D_4163);
+    let sig = __cpuid(1).eax;
+    let (base_family, base_model) = ((sig >> 8) & 0xF, (sig >> 4) & 0xF);
+    let family = base_family
+        + if base_family == 0xF {
+            (sig >> 20) & 0xFF
+        } else {
+            0
+        };
+    let model = ((sig >> 12) & 0xF0) | base_model;
+    amd && family == 0x17 && model < 0x30
 }
 
 #[cfg(target_arch = "x86_64")]

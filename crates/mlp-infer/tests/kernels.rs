@@ -107,7 +107,16 @@ fn runtime_avx_follows_the_cpu() {
     // Reference: std's CPUID/XCR0 detection, independent of the crate's no_std one.
     let e = Thesis::from_safetensors(&common::thesis()).unwrap();
     #[cfg(target_arch = "x86_64")]
-    assert_eq!(e.uses_avx(), std::is_x86_feature_detected!("avx"));
+    {
+        use mlp_infer::kernels::Avx;
+        assert_eq!(
+            Avx::detect().is_some(),
+            std::is_x86_feature_detected!("avx")
+        );
+        assert!(Avx::preferred().is_none() || Avx::detect().is_some());
+        let expected = cfg!(target_feature = "avx") || Avx::preferred().is_some();
+        assert_eq!(e.uses_avx(), expected);
+    }
     #[cfg(not(target_arch = "x86_64"))]
     assert!(!e.uses_avx());
 }
