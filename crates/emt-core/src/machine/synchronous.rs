@@ -112,14 +112,24 @@ impl AxisStepper {
 }
 
 /// The trapezoidal swing equation's new speed deviation,
-/// `[Δω(2H/h − D/2) + (Tm,sum − Te(n) − Te(n+1))/2]/(2H/h + D/2)`, with the new electrical
-/// torque (the last operand to arrive: it ends the rotor and stator work) distributed out,
-/// so that it meets one product and one sum instead of five operations. The bracket then
-/// rounds differently, by a few ulp of its terms (tested against the undistributed form in
-/// `swing_step_distributed_matches_the_bracket`).
+/// `[Δω(2H/h − D/2) + ((Pm(n) + Pm(n+1))/ω − Te(n) − Te(n+1))/2]/(2H/h + D/2)`, with the new
+/// mechanical power and electrical torque (the last operands to arrive: they end the
+/// governor's and the stator's and rotor's work) distributed out, so that each meets one
+/// product and one sum instead of five or six operations. The bracket then rounds
+/// differently, by a few ulp of its terms (tested against the undistributed form in
+/// `swing_step_distributed_matches_the_bracket`). `pm`, `te`: (old, new).
 #[inline(always)]
-fn swing_speed_step(dw: f64, keep: f64, inv_den: f64, tm_sum: f64, te_old: f64, te: f64) -> f64 {
-    (dw * keep + 0.5 * (tm_sum - te_old)) * inv_den - (0.5 * inv_den) * te
+fn swing_speed_step(
+    dw: f64,
+    keep: f64,
+    inv_den: f64,
+    inv_omega: f64,
+    pm: [f64; 2],
+    te: [f64; 2],
+) -> f64 {
+    let half = 0.5 * inv_den;
+    ((dw * keep + 0.5 * (pm[0] * inv_omega - te[0])) * inv_den + (half * inv_omega) * pm[1])
+        - half * te[1]
 }
 
 /// Which saturation law applies, decided once from the equivalent circuit.
@@ -667,14 +677,13 @@ impl NortonDevice for SynchronousMachine {
         // The swing equation, trapezoidal.
         let dw = self.omega_pu - 1.0;
         // Both torques Pm/ω are taken at the old speed (explicit in ω, as before).
-        let tm_sum = (pm + self.pm_pu) * inv_omega;
         let dw_new = swing_speed_step(
             dw,
             self.swing_keep,
             self.swing_inv_den,
-            tm_sum,
-            self.te_pu,
-            te,
+            inv_omega,
+            [self.pm_pu, pm],
+            [self.te_pu, te],
         );
         self.delta_rad += self.half_omega0_h * (dw_new + dw);
         self.omega_prev_pu = self.omega_pu;
@@ -706,10 +715,10 @@ mod tests {
 
     #[test]
     fn swing_step_distributed_matches_the_bracket() {
-        // Reference: the form the swing equation had before, `(Δω·keep + (Tm − Te(n) −
-        // Te(n+1))/2)·inv_den`. Tolerance: 4 ulp of the terms' magnitude
-        // `(|Δω·keep| + (|Tm| + |Te(n)| + |Te(n+1)|)/2)·inv_den` (the distributed form moves
-        // Te(n+1)'s rounding out of the bracket). Swept over the bench machines' H = 3.2 s
+        // Reference: the form the swing equation had before, `(Δω·keep + ((Pm(n) +
+        // Pm(n+1))·(1/ω) − Te(n) − Te(n+1))/2)·inv_den`. Tolerance: 6 ulp of the terms'
+        // magnitude `(|Δω·keep| + (|Pm(n)|/ω + |Pm(n+1)|/ω + |Te(n)| + |Te(n+1)|)/2)·inv_den`
+        // (the distributed form moves the new torques' roundings out of the bracket). Swept over the bench machines' H = 3.2 s
         // (keep, inv_den at 50 µs), speed deviations up to ±5 %, torques from reverse to
         // twice rated with Te(n) and Te(n+1) close to Tm (steady) and far from it (a fault).
         let h = 50e-6;
@@ -721,6 +730,8 @@ mod tests {
             let dw = f64::from(di) * 1e-3 + 1e-7;
             for ti in 0..=30 {
                 let tm_sum = 2.0 * (-1.0 + 3.0 * f64::from(ti) / 30.0);
+                let (pm_old, pm) = (0.5 * tm_sum + 1e-4, 0.5 * tm_sum - 1e-4);
+                let inv_omega = 1.0 / (1.0 + dw);
                 for (a, b) in [
                     (0.5, 0.5),
                     (0.5 + 1e-6, 0.5 - 2e-6),
@@ -728,17 +739,19 @@ mod tests {
                     (-0.4, 0.0),
                 ] {
                     let (te_old, te) = (a * tm_sum + 0.3, b * tm_sum - 0.1);
-                    let old = (dw * keep + 0.5 * (tm_sum - te_old - te)) * inv_den;
-                    let new = swing_speed_step(dw, keep, inv_den, tm_sum, te_old, te);
+                    let old =
+                        (dw * keep + 0.5 * ((pm + pm_old) * inv_omega - te_old - te)) * inv_den;
+                    let new =
+                        swing_speed_step(dw, keep, inv_den, inv_omega, [pm_old, pm], [te_old, te]);
                     let scale = ((dw * keep).abs()
-                        + 0.5 * (tm_sum.abs() + te_old.abs() + te.abs()))
+                        + 0.5 * ((pm_old.abs() + pm.abs()) * inv_omega + te_old.abs() + te.abs()))
                         * inv_den;
                     worst = worst.max((new - old).abs() / scale);
                 }
             }
         }
         assert!(
-            worst <= 4.0 * f64::EPSILON,
+            worst <= 6.0 * f64::EPSILON,
             "worst difference {worst:e} of the terms"
         );
     }
