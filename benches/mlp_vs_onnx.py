@@ -135,17 +135,19 @@ def main() -> None:
     ).astype(np.float32)
     x = np.concatenate([reports[2:], reports[:-2]], axis=1)  # rows t ≥ 2: inputs at t, t-2
 
-    est = Estimator(to_bytes(nets))
+    model = to_bytes(nets)
+    est = Estimator(model)
     rows = [r.astype(np.float64).tolist() for r in reports]
     for r in rows[:2]:
         est.push(r)
     push = timed(lambda i: est.push(rows[2 + i]), args.calls)
 
     batch = reports.astype(np.float64)
-    t = time.perf_counter_ns()
     runs = 5
-    for _ in range(runs):
-        Estimator(to_bytes(nets)).run(batch)
+    fresh = [Estimator(model) for _ in range(runs)]  # each run starts from an empty history
+    t = time.perf_counter_ns()
+    for e in fresh:
+        e.run(batch)
     per_report = (time.perf_counter_ns() - t) / (runs * n)
 
     so = ort.SessionOptions()
@@ -162,7 +164,7 @@ def main() -> None:
         xt = [torch.from_numpy(xi) for xi in xs]
         y_torch = torch.cat([net(xt[0]) for net in nets.values()], dim=1)[0].numpy()
         torch_t = timed(lambda i: [net(xt[i]) for net in nets.values()], args.calls)
-    e = Estimator(to_bytes(nets)).run(batch[:3])
+    e = Estimator(model).run(batch[:3])
     y_rust = np.array([e["sin_delta"][2], e["cos_delta"][2], e["omega_pu"][2]])
     assert np.max(np.abs(y_rust - y_ort)) < 1e-5 and np.max(np.abs(y_rust - y_torch)) < 1e-5
 
