@@ -718,9 +718,10 @@ mod tests {
         // Reference: the form the swing equation had before, `(Δω·keep + ((Pm(n) +
         // Pm(n+1))·(1/ω) − Te(n) − Te(n+1))/2)·inv_den`. Tolerance: 6 ulp of the terms'
         // magnitude `(|Δω·keep| + (|Pm(n)|/ω + |Pm(n+1)|/ω + |Te(n)| + |Te(n+1)|)/2)·inv_den`
-        // (the distributed form moves the new torques' roundings out of the bracket). Swept over the bench machines' H = 3.2 s
-        // (keep, inv_den at 50 µs), speed deviations up to ±5 %, torques from reverse to
-        // twice rated with Te(n) and Te(n+1) close to Tm (steady) and far from it (a fault).
+        // (the distributed form moves the new torques' roundings out of the bracket). Swept over
+        // the bench machines' H = 3.2 s (keep, inv_den at 50 µs), speed deviations up to ±5 %,
+        // torques from reverse to twice rated with Te(n) and Te(n+1) close to Tm (steady) and far
+        // from it (a fault).
         let h = 50e-6;
         let (two_h_over_step, d) = (2.0 * 3.2 / h, 0.0);
         let keep = two_h_over_step - 0.5 * d;
@@ -755,8 +756,9 @@ mod tests {
             "worst difference {worst:e} of the terms"
         );
     }
+
     #[test]
-    fn torque_through_the_kept_reciprocal_of_speed_is_within_an_ulp_of_the_division() {
+    fn torque_through_the_reciprocal_of_speed_is_within_two_ulp_of_the_division() {
         // Reference: the division `(Pm(n+1) + Pm(n))/ω` the swing equation took before it
         // multiplied by `1/ω`. `x·fl(1/ω)` carries two roundings instead of one: within 2 ulp of
         // the quotient (relative 2·2⁻⁵²), swept over speeds ±20 % around synchronous and
