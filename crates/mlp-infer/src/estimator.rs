@@ -163,8 +163,9 @@ impl<T: Real, N: NetSet<T>, const D: usize> Estimator<T, N, D> {
     }
 
     /// Whether pushes run the eight-lane AVX kernels: chosen when the estimator is made if the CPU
-    /// has AVX and runs them faster than SSE2 ([`Avx::preferred`](crate::kernels::Avx::preferred)), or enabled by the build
-    /// itself. The results' bits are the same either way.
+    /// has AVX and runs them faster than SSE2
+    /// ([`Avx::preferred`](crate::kernels::Avx::preferred)), or enabled by the build itself. The
+    /// results' bits are the same either way.
     pub fn uses_avx(&self) -> bool {
         #[cfg(all(target_arch = "x86_64", not(target_feature = "avx")))]
         return self.avx.is_some();
@@ -173,9 +174,9 @@ impl<T: Real, N: NetSet<T>, const D: usize> Estimator<T, N, D> {
     }
 
     /// Keeps pushes on the build's baseline kernels (`false`), or lets them use AVX where the
-    /// CPU has it and it is faster (`true`, the default): for comparing the two, or for software that must run
-    /// the same instructions on every CPU. No effect on results, nor in a build that enables
-    /// AVX statically.
+    /// CPU has it and it is faster (`true`, the default): for comparing the two, or for software
+    /// that must run the same instructions on every CPU. No effect on results, nor in a build
+    /// that enables AVX statically.
     pub fn allow_runtime_avx(&mut self, allow: bool) {
         #[cfg(all(target_arch = "x86_64", not(target_feature = "avx")))]
         {
@@ -291,7 +292,8 @@ impl<T: Real, N: NetSet<T>, const D: usize> Estimator<T, N, D> {
     pub fn push(&mut self, report: &Report<T>) -> Result<Option<Estimate<T>>, PushError> {
         #[cfg(all(target_arch = "x86_64", not(target_feature = "avx")))]
         if let Some(avx) = self.avx {
-            // SAFETY: `avx` exists only on a CPU with AVX (`Avx::detect`, which `preferred` filters).
+            // SAFETY: `avx` exists only on a CPU with AVX (`Avx::detect`, which `preferred`
+            // filters).
             return unsafe { self.push_avx(avx, report) };
         }
         self.push_in(Baseline, report)

@@ -4,7 +4,7 @@
 //! build enables it, e.g. `-C target-cpu=native`), portable code elsewhere. [`Avx`] is the
 //! eight-lane form, used by a default x86-64 build when the CPU it runs on has AVX: relay
 //! software is rarely built for the exact CPU it ships on, and the eight lanes cut the thesis's
-//! three-net push by a fifth (README, Speed). Both give the same bits (tests in `simd`): no FMA,
+//! three-net push by a quarter (README, Speed). Both give the same bits (tests in `simd`): no FMA,
 //! the same operations in the same order, so a model evaluates identically on every machine.
 //!
 //! A kernel only gets inlined into the layer loops of a caller compiled with its features, so the
@@ -95,12 +95,12 @@ fn splits_256_bit_operations() -> bool {
     let amd = (vendor.ebx, vendor.edx, vendor.ecx) == (0x6874_7541, 0x6974_6E65, 0x444D_4163);
     let sig = __cpuid(1).eax;
     let (base_family, base_model) = ((sig >> 8) & 0xF, (sig >> 4) & 0xF);
-    let family = base_family
-        + if base_family == 0xF {
-            (sig >> 20) & 0xFF
-        } else {
-            0
-        };
+    let extended_family = if base_family == 0xF {
+        (sig >> 20) & 0xFF
+    } else {
+        0
+    };
+    let family = base_family + extended_family;
     let model = ((sig >> 12) & 0xF0) | base_model;
     amd && family == 0x17 && model < 0x30
 }
