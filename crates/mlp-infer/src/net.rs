@@ -55,7 +55,7 @@ pub trait Net<T: Real> {
         self.evaluate(k, window, out);
         then(&[], out);
     }
-    /// [`evaluate`](Self::evaluate) of `K` nets of this type that share their inputs (all but the
+    /// [`evaluate`](Self::evaluate) of `N` nets of this type that share their inputs (all but the
     /// first have [`shared_inputs`](Self::shared_inputs)): gathered once, then evaluated layer
     /// by layer across the nets. The same bits as evaluating each.
     #[doc(hidden)]
@@ -286,8 +286,8 @@ impl<T: Real, const IN: usize, const OUT: usize> Dense<T, IN, OUT> {
         (self.w.as_flattened_mut(), &mut self.b)
     }
 
-    /// [`tanh`](Self::tanh) of `K` layers of this shape (`K` nets' same layer), each on its own
-    /// input: every net's matrix product first, then one tanh over all `K · OUT` sums, so the
+    /// [`tanh`](Self::tanh) of `N` layers of this shape (`N` nets' same layer), each on its own
+    /// input: every net's matrix product first, then one tanh over all `N · OUT` sums, so the
     /// nets' independent work sits side by side in the instruction stream (one net's chain of
     /// layers is latency-bound) and the tanh runs four lanes at a time across net boundaries.
     #[inline(always)]
