@@ -43,27 +43,12 @@ fn store8(v: __m256, a: &mut [f32; WIDE]) {
 pub(crate) fn dot(bias: f32, w: &[f32], x: &[f32]) -> f32 {
     let (w8, w_rest8) = w.as_chunks::<WIDE>();
     let (x8, x_rest8) = x.as_chunks::<WIDE>();
-    let mut acc = start(bias);
+    let (w4, w_rest) = w_rest8.as_chunks::<4>();
+    let (x4, x_rest) = x_rest8.as_chunks::<4>();
+    let mut acc = _mm256_setr_ps(bias, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
     for (a, b) in w8.iter().zip(x8) {
         acc = _mm256_add_ps(acc, _mm256_mul_ps(load8(a), load8(b)));
     }
-    finish(acc, w_rest8, x_rest8)
-}
-
-/// The dot's eight chains with the bias at the start of lane 0.
-#[target_feature(enable = "avx")]
-#[inline]
-fn start(bias: f32) -> __m256 {
-    _mm256_setr_ps(bias, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0)
-}
-
-/// The end of a dot whose blocks of eight are summed in `acc`: the last block of four (if any)
-/// into the even sums, the lanes reduced in [`super::dot_portable`]'s order, the scalar tail.
-#[target_feature(enable = "avx")]
-#[inline]
-fn finish(acc: __m256, w_rest8: &[f32], x_rest8: &[f32]) -> f32 {
-    let (w4, w_rest) = w_rest8.as_chunks::<4>();
-    let (x4, x_rest) = x_rest8.as_chunks::<4>();
     let mut even = _mm256_castps256_ps128(acc);
     let odd = _mm256_extractf128_ps::<1>(acc);
     // At most one block of four is left; like the portable form's, it goes to the even sums.
