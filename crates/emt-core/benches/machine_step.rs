@@ -132,12 +132,48 @@ fn machines(c: &mut Criterion<ThreadCpu>) {
         op,
     )
     .expect("valid data");
+    seven_machines(c, &hydro, &v);
     bench_device(
         c,
         "synchronous machine step + SCRX + hydro governor (Tables 5.1-5.5)",
         hydro,
         &v,
     );
+}
+
+/// Seven machines in one step, as the simulation steps them (`injections_a`, then
+/// `accept_voltages`: stage by stage across machines), against the same seven stepped one
+/// after another through `injection_a` and `accept_voltage`.
+fn seven_machines(c: &mut Criterion<ThreadCpu>, unit: &SynchronousMachine, v: &[[f64; 3]]) {
+    let mut side_by_side = vec![unit.clone(); 7];
+    let mut one_by_one = side_by_side.clone();
+    let mut inj = vec![[0.0; 3]; 7];
+    let mut vs = vec![[0.0; 3]; 7];
+    let (mut k, mut t) = (0usize, 0.0);
+    c.bench_function("seven machines (SCRX + hydro), side by side", |b| {
+        b.iter(|| {
+            t += STEP_S;
+            SynchronousMachine::injections_a(&mut side_by_side, black_box(t), &mut inj);
+            vs.fill(black_box(v[k]));
+            SynchronousMachine::accept_voltages(&mut side_by_side, &vs, t);
+            k = (k + 1) % v.len();
+            black_box(&inj);
+        })
+    });
+    let (mut k, mut t) = (0usize, 0.0);
+    c.bench_function("seven machines (SCRX + hydro), one after another", |b| {
+        b.iter(|| {
+            t += STEP_S;
+            for (m, i) in one_by_one.iter_mut().zip(&mut inj) {
+                *i = m.injection_a(black_box(t));
+            }
+            for m in &mut one_by_one {
+                m.accept_voltage(black_box(v[k]), t);
+            }
+            k = (k + 1) % v.len();
+            black_box(&inj);
+        })
+    });
 }
 
 criterion_group! {

@@ -29,6 +29,31 @@ pub trait NortonDevice: std::fmt::Debug + Send {
     /// once per step, after the solve; the device advances its state to `t_next_s`.
     fn accept_voltage(&mut self, v_terminal_v: [f64; 3], t_next_s: f64);
 
+    /// `injection_a` of every device of a simulation, in order, into `out` (one entry per
+    /// device). A device type can override it to take several devices' independent work side
+    /// by side; each device must get the bits `injection_a` would give it. Default: one after
+    /// another.
+    fn injections_a(devices: &mut [Self], t_next_s: f64, out: &mut [[f64; 3]])
+    where
+        Self: Sized,
+    {
+        for (d, o) in devices.iter_mut().zip(out) {
+            *o = d.injection_a(t_next_s);
+        }
+    }
+
+    /// `accept_voltage` of every device of a simulation, in order, `v_terminal_v[k]` for
+    /// `devices[k]`. A device type can override it as [`Self::injections_a`]. Default: one
+    /// after another.
+    fn accept_voltages(devices: &mut [Self], v_terminal_v: &[[f64; 3]], t_next_s: f64)
+    where
+        Self: Sized,
+    {
+        for (d, &v) in devices.iter_mut().zip(v_terminal_v) {
+            d.accept_voltage(v, t_next_s);
+        }
+    }
+
     /// Called right before `injection_a` of a step that the network takes as two
     /// backward-Euler half steps (critical damping adjustment, Marti & Lin 1989: the step
     /// after every switching), with the same constant conductance as every other step. A

@@ -602,110 +602,181 @@ impl NortonDevice for SynchronousMachine {
     }
 
     fn injection_a(&mut self, t_next_s: f64) -> [f64; 3] {
-        // Second-order (Adams–Bashforth) prediction of δ, linear extrapolation of Ẽ in dq.
-        let delta_pred = self.delta_rad
-            + self.omega0_h * (1.5 * (self.omega_pu - 1.0) - 0.5 * (self.omega_prev_pu - 1.0));
-        self.angles = ParkAngles::new(d_axis_angle(delta_pred, self.omega0, t_next_s));
-        // Ẽ(n+1) = A − Δ·id(n+1) (d), A + Δ·iq(n+1) (q): only the saliency term Δ·i is
-        // extrapolated.
-        let id_pred = 2.0 * self.id_pu - self.id_prev_pu;
-        let iq_pred = 2.0 * self.iq_pu - self.iq_prev_pu;
-        let e = self.angles.abc_of(
-            self.a_d - self.delta_l * id_pred,
-            self.a_q + self.delta_l * iq_pred,
-        );
-        let inj = self.stator.predict(e);
-        [
-            inj[0] * self.i_base_a,
-            inj[1] * self.i_base_a,
-            inj[2] * self.i_base_a,
-        ]
+        let [inj] = Self::injection_lanes([self], t_next_s);
+        inj
     }
 
     fn accept_voltage(&mut self, v_terminal_v: [f64; 3], _t_next_s: f64) {
+        Self::accept_lanes([self], [v_terminal_v]);
+    }
+
+    /// Two machines at a time, stage by stage (see `SynchronousMachine::accept_lanes`).
+    fn injections_a(devices: &mut [Self], t_next_s: f64, out: &mut [[f64; 3]]) {
+        let (groups, rest) = devices.as_chunks_mut::<LANES>();
+        let (out_groups, out_rest) = out.as_chunks_mut::<LANES>();
+        for (group, o) in groups.iter_mut().zip(out_groups) {
+            *o = Self::injection_lanes(group.each_mut(), t_next_s);
+        }
+        for (m, o) in rest.iter_mut().zip(out_rest) {
+            *o = m.injection_a(t_next_s);
+        }
+    }
+
+    /// Two machines at a time, stage by stage (see `SynchronousMachine::accept_lanes`).
+    fn accept_voltages(devices: &mut [Self], v_terminal_v: &[[f64; 3]], _t_next_s: f64) {
+        let (groups, rest) = devices.as_chunks_mut::<LANES>();
+        let (v_groups, v_rest) = v_terminal_v.as_chunks::<LANES>();
+        for (group, &v) in groups.iter_mut().zip(v_groups) {
+            Self::accept_lanes(group.each_mut(), v);
+        }
+        for (m, &v) in rest.iter_mut().zip(v_rest) {
+            Self::accept_lanes([m], [v]);
+        }
+    }
+}
+
+/// How many machines [`SynchronousMachine::accept_lanes`] steps side by side. Two already
+/// give all of the gain measured on the bench's seven machines (`benches/machine_step.rs`:
+/// four and seven gave the same time); the step is then bound by its instruction count.
+const LANES: usize = 2;
+
+impl SynchronousMachine {
+    /// `injection_a` of `N` independent machines, each stage for every machine before the
+    /// next stage (see [`Self::accept_lanes`] for why); each machine's arithmetic is exactly
+    /// that of a machine on its own.
+    #[inline(always)]
+    fn injection_lanes<const N: usize>(mut ms: [&mut Self; N], t_next_s: f64) -> [[f64; 3]; N] {
+        // Second-order (Adams–Bashforth) prediction of δ, linear extrapolation of Ẽ in dq.
+        for m in ms.iter_mut() {
+            let delta_pred = m.delta_rad
+                + m.omega0_h * (1.5 * (m.omega_pu - 1.0) - 0.5 * (m.omega_prev_pu - 1.0));
+            m.angles = ParkAngles::new(d_axis_angle(delta_pred, m.omega0, t_next_s));
+        }
+        let mut out = [[0.0; 3]; N];
+        for (m, o) in ms.iter_mut().zip(&mut out) {
+            // Ẽ(n+1) = A − Δ·id(n+1) (d), A + Δ·iq(n+1) (q): only the saliency term Δ·i is
+            // extrapolated.
+            let id_pred = 2.0 * m.id_pu - m.id_prev_pu;
+            let iq_pred = 2.0 * m.iq_pu - m.iq_prev_pu;
+            let e = m
+                .angles
+                .abc_of(m.a_d - m.delta_l * id_pred, m.a_q + m.delta_l * iq_pred);
+            let inj = m.stator.predict(e);
+            *o = [
+                inj[0] * m.i_base_a,
+                inj[1] * m.i_base_a,
+                inj[2] * m.i_base_a,
+            ];
+        }
+        out
+    }
+
+    /// `accept_voltage` of `N` independent machines. One machine's step is a long chain of
+    /// dependent operations (stator current, Park, exciter, rotor windings, torque, swing),
+    /// each waiting on the last; run one machine after another, the core's reorder window
+    /// holds little more than one machine and sits on that latency. Taking each stage for
+    /// every machine before the next stage puts independent work side by side, so the
+    /// machines' latencies overlap. Each machine's arithmetic is exactly that of a machine on
+    /// its own (the same operations in the same order: the same bits).
+    #[inline(always)]
+    fn accept_lanes<const N: usize>(mut ms: [&mut Self; N], v_terminal_v: [[f64; 3]; N]) {
         // Governor first: it needs only the previous step's speed, and its turbine is a chain
         // of dependent divisions; issued ahead of the stator and rotor work, that latency
-        // overlaps it instead of holding up the swing equation at the end.
-        let pm = self.governor.step(self.omega_pu - 1.0);
-        // The torque Pm/ω of the swing equation below takes 1/ω (old speed) from here: the
-        // division runs alongside the governor, instead of after it on the path to the new
-        // speed (and not at the end of the step, where it would hold up its retirement).
-        let inv_omega = 1.0 / self.omega_pu;
-        let inv_vb = self.inv_v_base;
-        let v = [
-            v_terminal_v[0] * inv_vb,
-            v_terminal_v[1] * inv_vb,
-            v_terminal_v[2] * inv_vb,
-        ];
-        let (i, gv) = self.stator.current_gv(v);
-        let (id, iq) = self.angles.dq_of(i);
-        let (vd, vq) = self.angles.dq_of(v);
+        // overlaps it instead of holding up the swing equation at the end. The torque Pm/ω of
+        // the swing equation takes 1/ω (old speed) from here: the division runs alongside the
+        // governor, instead of after it on the path to the new speed.
+        let mut pm = [0.0; N];
+        let mut inv_omega = [0.0; N];
+        for ((m, pm), inv_omega) in ms.iter_mut().zip(&mut pm).zip(&mut inv_omega) {
+            *pm = m.governor.step(m.omega_pu - 1.0);
+            *inv_omega = 1.0 / m.omega_pu;
+        }
+        let mut i = [[0.0; 3]; N];
+        let mut gv = [[0.0; 3]; N];
+        let mut idq = [(0.0, 0.0); N];
+        let mut vdq = [(0.0, 0.0); N];
+        for k in 0..N {
+            let m = &*ms[k];
+            let inv_vb = m.inv_v_base;
+            let v = v_terminal_v[k].map(|x| x * inv_vb);
+            (i[k], gv[k]) = m.stator.current_gv(v);
+            idq[k] = m.angles.dq_of(i[k]);
+            vdq[k] = m.angles.dq_of(v);
+        }
+        // Exciter (field current from the previous step). A constant field voltage needs no
+        // terminal voltage magnitude: its square root is skipped.
+        let mut efd = [0.0; N];
+        for ((m, efd), &(vd, vq)) in ms.iter_mut().zip(&mut efd).zip(&vdq) {
+            *efd = match &mut m.exciter {
+                Exciter::Constant { efd_pu } => *efd_pu,
+                // Not hypot: vd, vq are O(1) pu, so the plain form cannot overflow and costs
+                // less.
+                x => x.step((vd * vd + vq * vq).sqrt(), m.ifd_pu),
+            };
+        }
+        // The rotor windings, the stator fluxes and the electrical torque.
+        let mut te = [0.0; N];
+        let mut psi_dq = [(0.0, 0.0); N];
+        for k in 0..N {
+            let m = &mut *ms[k];
+            let (id, iq) = idq[k];
+            let u_d = id + m.isat_d;
+            let u_q = iq + m.isat_q;
+            let xd = m.d_step.step_from(m.px_d, u_d + m.u_d, efd[k] + m.efd_pu);
+            let xq = m.q_step.step_from(m.px_q, u_q + m.u_q, 0.0);
+            m.psi_d_rotor = xd;
+            m.psi_q_rotor = xq;
+            m.u_d = u_d;
+            m.u_q = u_q;
+            m.efd_pu = efd[k];
 
-        // Exciter (field current from the previous step), then the rotor windings. A constant
-        // field voltage needs no terminal voltage magnitude: its square root is skipped.
-        let efd = match &mut self.exciter {
-            Exciter::Constant { efd_pu } => *efd_pu,
-            // Not hypot: vd, vq are O(1) pu, so the plain form cannot overflow and costs less.
-            x => x.step((vd * vd + vq * vq).sqrt(), self.ifd_pu),
-        };
-        let u_d = id + self.isat_d;
-        let u_q = iq + self.isat_q;
-        let xd = self
-            .d_step
-            .step_from(self.px_d, u_d + self.u_d, efd + self.efd_pu);
-        let xq = self.q_step.step_from(self.px_q, u_q + self.u_q, 0.0);
-        self.psi_d_rotor = xd;
-        self.psi_q_rotor = xq;
-        self.u_d = u_d;
-        self.u_q = u_q;
-        self.efd_pu = efd;
-
-        let psi_d_pp =
-            self.lmd_pp * (xd[0] * self.inv_l_d[0] + xd[1] * self.inv_l_d[1] - self.isat_d);
-        let psi_q_pp =
-            self.lmq_pp * (xq[0] * self.inv_l_q[0] + xq[1] * self.inv_l_q[1] - self.isat_q);
-        let psi_ad = psi_d_pp - self.lmd_pp * id;
-        let psi_aq = psi_q_pp - self.lmq_pp * iq;
-        let psi_d = psi_d_pp - self.ld_pp * id;
-        let psi_q = psi_q_pp - self.lq_pp * iq;
-        let te = psi_d * iq - psi_q * id;
-        self.ifd_pu = self.ladu * (xd[0] - psi_ad) * self.inv_l_d[0];
-        let (isd, isq) = self.saturation_currents(psi_ad, psi_aq, id);
-        self.isat_d = isd;
-        self.isat_q = isq;
-
-        // The swing equation, trapezoidal.
-        let dw = self.omega_pu - 1.0;
-        // Both torques Pm/ω are taken at the old speed (explicit in ω, as before).
-        let dw_new = swing_speed_step(
-            dw,
-            self.swing_keep,
-            self.swing_inv_den,
-            inv_omega,
-            [self.pm_pu, pm],
-            [self.te_pu, te],
-        );
-        self.delta_rad += self.half_omega0_h * (dw_new + dw);
-        self.omega_prev_pu = self.omega_pu;
-        self.omega_pu = 1.0 + dw_new;
-        self.pm_pu = pm;
-        self.te_pu = te;
-
-        self.id_prev_pu = self.id_pu;
-        self.iq_prev_pu = self.iq_pu;
-        self.id_pu = id;
-        self.iq_pu = iq;
-        self.vd_pu = vd;
-        self.vq_pu = vq;
-        self.psi_d = psi_d;
-        self.psi_q = psi_q;
-        self.i_pu = i;
-        // Ẽ(n+1) = ψ + L̄·i at the angle the solve used, consistent with the current it produced.
-        let e = self
-            .angles
-            .abc_of(psi_d + self.l_bar * id, psi_q + self.l_bar * iq);
-        self.stator.set_history_gv(i, gv, e);
-        self.prepare_free_flux();
+            let psi_d_pp = m.lmd_pp * (xd[0] * m.inv_l_d[0] + xd[1] * m.inv_l_d[1] - m.isat_d);
+            let psi_q_pp = m.lmq_pp * (xq[0] * m.inv_l_q[0] + xq[1] * m.inv_l_q[1] - m.isat_q);
+            let psi_ad = psi_d_pp - m.lmd_pp * id;
+            let psi_aq = psi_q_pp - m.lmq_pp * iq;
+            let psi_d = psi_d_pp - m.ld_pp * id;
+            let psi_q = psi_q_pp - m.lq_pp * iq;
+            te[k] = psi_d * iq - psi_q * id;
+            psi_dq[k] = (psi_d, psi_q);
+            m.ifd_pu = m.ladu * (xd[0] - psi_ad) * m.inv_l_d[0];
+            (m.isat_d, m.isat_q) = m.saturation_currents(psi_ad, psi_aq, id);
+        }
+        // The swing equation, trapezoidal; both torques Pm/ω at the old speed (explicit in ω).
+        for k in 0..N {
+            let m = &mut *ms[k];
+            let dw = m.omega_pu - 1.0;
+            let dw_new = swing_speed_step(
+                dw,
+                m.swing_keep,
+                m.swing_inv_den,
+                inv_omega[k],
+                [m.pm_pu, pm[k]],
+                [m.te_pu, te[k]],
+            );
+            m.delta_rad += m.half_omega0_h * (dw_new + dw);
+            m.omega_prev_pu = m.omega_pu;
+            m.omega_pu = 1.0 + dw_new;
+            m.pm_pu = pm[k];
+            m.te_pu = te[k];
+        }
+        // The stator history and next step's free flux.
+        for k in 0..N {
+            let m = &mut *ms[k];
+            let ((id, iq), (psi_d, psi_q)) = (idq[k], psi_dq[k]);
+            m.id_prev_pu = m.id_pu;
+            m.iq_prev_pu = m.iq_pu;
+            m.id_pu = id;
+            m.iq_pu = iq;
+            (m.vd_pu, m.vq_pu) = vdq[k];
+            m.psi_d = psi_d;
+            m.psi_q = psi_q;
+            m.i_pu = i[k];
+            // Ẽ(n+1) = ψ + L̄·i at the angle the solve used, consistent with the current it
+            // produced.
+            let e = m.angles.abc_of(psi_d + m.l_bar * id, psi_q + m.l_bar * iq);
+            m.stator.set_history_gv(i[k], gv[k], e);
+            m.prepare_free_flux();
+        }
     }
 }
 

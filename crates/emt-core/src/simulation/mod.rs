@@ -126,6 +126,8 @@ pub struct Simulation<D: NortonDevice = BoxedDevice> {
     device_x: Vec<[usize; 3]>,
     device_buses: Vec<BusId>,
     injections: Vec<[f64; 3]>,
+    /// Each device's terminal voltages after the solve (scratch, one entry per device).
+    device_v: Vec<[f64; 3]>,
     events: Vec<Event>,
     next_event: usize,
     probes: Vec<Probe>,
@@ -207,6 +209,7 @@ impl<D: NortonDevice> Simulation<D> {
             device_x,
             device_buses,
             injections: vec![[0.0; 3]; n],
+            device_v: vec![[0.0; 3]; n],
             events: Vec::new(),
             next_event: 0,
             probes: Vec::new(),
@@ -522,11 +525,13 @@ impl<D: NortonDevice> Simulation<D> {
         // usual step reads the injections once; the error itself still comes after the
         // network's divergence check (which takes precedence), from the loop below.
         let mut over_bound = false;
-        for (k, d) in self.devices.iter_mut().enumerate() {
-            if damped {
+        if damped {
+            for d in &mut self.devices {
                 d.damp_next_step();
             }
-            let inj = d.injection_a(t_next);
+        }
+        D::injections_a(&mut self.devices, t_next, &mut self.injections);
+        for (k, inj) in self.injections.iter().enumerate() {
             if !inj.iter().sum::<f64>().is_finite() {
                 return Err(SimulationError::NonFiniteInjection {
                     t_s: t_next,
@@ -535,7 +540,6 @@ impl<D: NortonDevice> Simulation<D> {
             }
             over_bound |=
                 !(inj[0].abs() <= bound) | !(inj[1].abs() <= bound) | !(inj[2].abs() <= bound);
-            self.injections[k] = inj;
         }
         if damped {
             let t_mid = t + dt / 2.0;
@@ -556,12 +560,12 @@ impl<D: NortonDevice> Simulation<D> {
             self.substep(t_next, Rule::Trapezoidal)?;
         }
         let x = &self.solver.x;
-        for (d, nodes) in self.devices.iter_mut().zip(&self.device_x) {
+        for (v, nodes) in self.device_v.iter_mut().zip(&self.device_x) {
             debug_assert!(nodes.iter().all(|&n| n < x.len()));
             // SAFETY: `device_x` maps into 0..n_x, and `x` has n_x entries.
-            let v = nodes.map(|n| unsafe { *x.get_unchecked(n) });
-            d.accept_voltage(v, t_next);
+            *v = nodes.map(|n| unsafe { *x.get_unchecked(n) });
         }
+        D::accept_voltages(&mut self.devices, &self.device_v, t_next);
         self.step_index += 1;
         self.solver.process_pending_openings();
         let imax = self.solver.max_abs_current();
