@@ -1055,14 +1055,16 @@ impl NodalSolver {
     /// Largest |current| over all branches and switches (NaN if any is not finite).
     pub(crate) fn max_abs_current(&self) -> f64 {
         // Plain comparisons skip NaN (as f64::max would, without its per-element NaN
-        // handling), so a non-finite current is caught by the sums instead; four lanes keep
-        // the loop free of a carried dependency. The index is looked up only on the error
-        // path (`worst_current`).
-        let (mut m, mut sum) = ([0.0f64; 4], [0.0f64; 4]);
-        let chunks = self.currents.chunks_exact(4);
-        let rest = chunks.remainder();
+        // handling), so a non-finite current is caught by the sums instead. Eight lanes: the
+        // compiler keeps them as four two-wide registers each for the maxima and the sums,
+        // four independent chains instead of one (this loop runs every step, after the
+        // machines, on a hundred-odd currents). The index is looked up only on the error path
+        // (`worst_current`).
+        const LANES: usize = 8;
+        let (mut m, mut sum) = ([0.0f64; LANES], [0.0f64; LANES]);
+        let (chunks, rest) = self.currents.as_chunks::<LANES>();
         for c in chunks {
-            for k in 0..4 {
+            for k in 0..LANES {
                 let a = c[k].abs();
                 m[k] = if a > m[k] { a } else { m[k] };
                 sum[k] += c[k];
@@ -1073,8 +1075,8 @@ impl NodalSolver {
             m[k] = if a > m[k] { a } else { m[k] };
             sum[k] += c;
         }
-        let m = m[0].max(m[1]).max(m[2].max(m[3]));
-        if (sum[0] + sum[1] + sum[2] + sum[3]).is_finite() {
+        let m = m.iter().fold(0.0f64, |acc, &x| acc.max(x));
+        if sum.iter().sum::<f64>().is_finite() {
             m
         } else {
             f64::NAN
