@@ -17,7 +17,6 @@ mod network_case;
 
 use std::ops::ControlFlow;
 
-use emt_core::machine::SynchronousMachine;
 use emt_core::network::SolveMethod;
 use emt_core::simulation::{DeviceId, RunOutcome};
 
@@ -67,9 +66,7 @@ fn main() {
                     }
                 }
                 for k in 0..machines {
-                    let m = s
-                        .device_as::<SynchronousMachine>(DeviceId(k))
-                        .expect("every device is a machine");
+                    let m = s.device(DeviceId(k));
                     h = fold(h, m.delta_rad());
                     h = fold(h, m.omega_pu());
                     let (id, iq) = m.idq_pu();
@@ -83,9 +80,7 @@ fn main() {
         sim.run_until(T_END_S).expect("the run completes");
     }
     let steps = (sim.t_s() / sim.step_s()).round();
-    let m0 = sim
-        .device_as::<SynchronousMachine>(DeviceId(0))
-        .expect("every device is a machine");
+    let m0 = sim.device(DeviceId(0));
     println!(
         "{steps} steps to t = {:.3} s; U1 δ = {:.12} rad, ω = {:.12} pu; stats {:?}",
         sim.t_s(),

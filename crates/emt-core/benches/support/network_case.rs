@@ -18,7 +18,7 @@ use emt_core::network::{
     OpenMode, PhasorModel, PiLine, SolveMethod, SolverOptions, Transformer, VectorGroup,
     ZeroSequenceRatios,
 };
-use emt_core::simulation::{Action, BoxedDevice, DeviceAt, Simulation, SimulationOptions};
+use emt_core::simulation::{Action, DeviceAt, Simulation, SimulationOptions};
 use faer::c64;
 
 const F0_HZ: f64 = 60.0;
@@ -231,7 +231,9 @@ pub fn build(method: SolveMethod) -> Case {
 /// The same case with the thesis's unit model (Table 5.1 data, constant field voltage and
 /// mechanical power) in place of the seven stand-ins, each initialized at the operating point
 /// the stand-in case's phasor solution gives it.
-pub fn build_with_machines(method: SolveMethod) -> (Simulation, FaultId, [BreakerId; 2]) {
+pub fn build_with_machines(
+    method: SolveMethod,
+) -> (Simulation<SynchronousMachine>, FaultId, [BreakerId; 2]) {
     build_with_controlled_machines(method, |_| MachineControls::constant())
 }
 
@@ -261,7 +263,41 @@ pub fn thesis_unit_controls(p_pu: f64) -> MachineControls {
 pub fn build_with_controlled_machines(
     method: SolveMethod,
     controls: impl Fn(f64) -> MachineControls,
-) -> (Simulation, FaultId, [BreakerId; 2]) {
+) -> (Simulation<SynchronousMachine>, FaultId, [BreakerId; 2]) {
+    build_with_controlled_devices(method, controls, |m| m)
+}
+
+/// A machine that the simulation steps on its own: it forwards the per-device calls only, so
+/// a simulation of these takes its machines one after another (the trait's default), the
+/// baseline of the machines' side-by-side stepping.
+#[allow(dead_code)] // not every user of this module needs it
+#[derive(Debug)]
+pub struct Alone(pub SynchronousMachine);
+
+impl NortonDevice for Alone {
+    fn conductance_s(&self) -> [[f64; 3]; 3] {
+        self.0.conductance_s()
+    }
+    fn injection_a(&mut self, t_next_s: f64) -> [f64; 3] {
+        self.0.injection_a(t_next_s)
+    }
+    fn accept_voltage(&mut self, v_terminal_v: [f64; 3], t_next_s: f64) {
+        self.0.accept_voltage(v_terminal_v, t_next_s)
+    }
+    fn damp_next_step(&mut self) {
+        self.0.damp_next_step()
+    }
+    fn mid_step_injection_a(&mut self, v_mid_v: [f64; 3], t_mid_s: f64) -> Option<[f64; 3]> {
+        self.0.mid_step_injection_a(v_mid_v, t_mid_s)
+    }
+}
+
+/// [`build_with_controlled_machines`] with each machine wrapped by `wrap`.
+pub fn build_with_controlled_devices<D: NortonDevice>(
+    method: SolveMethod,
+    controls: impl Fn(f64) -> MachineControls,
+    wrap: impl Fn(SynchronousMachine) -> D,
+) -> (Simulation<D>, FaultId, [BreakerId; 2]) {
     let case = build(method);
     let sol = case
         .sim
@@ -273,7 +309,7 @@ pub fn build_with_controlled_machines(
         )
         .expect("solvable");
     let data = MachineData::thesis_table_5_1();
-    let mut devices: Vec<DeviceAt<BoxedDevice>> = Vec::new();
+    let mut devices = Vec::new();
     for (k, ((bus, s_va, v_ll), ph)) in case.gens.iter().zip(&case.phasors).enumerate() {
         let DevicePhasor::Current(i) = ph else {
             unreachable!("built as currents")
@@ -296,7 +332,7 @@ pub fn build_with_controlled_machines(
         devices.push(DeviceAt {
             name: format!("M{k}"),
             bus: *bus,
-            device: Box::new(m),
+            device: wrap(m),
         });
     }
     let opts = options(method);
