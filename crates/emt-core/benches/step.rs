@@ -2,20 +2,26 @@
 //! 13.8/400 kV unit transformers into the plant bus, a local load behind its own
 //! transformer, three PI lines (TL1, TL2 towards BUS 2048, TL3 towards BUS 2989) with a
 //! breaker at each end, two large-machine buses behind their transformers, two large loads:
-//! 20 three-phase buses, 60 nodes, 7 devices. The 7 machines are stand-in Norton devices
-//! with fixed sinusoidal injections until the machine model is wired in.
+//! 20 three-phase buses, 60 nodes, 7 devices. In `full_step`, `network_only` and `run_1.5s`
+//! the 7 devices are stand-in Norton devices with fixed sinusoidal injections (the network's
+//! own cost, without machine dynamics).
 //!
 //! Reported in one run so the ratios hold on a noisy machine:
 //! - `full_step`: `Simulation::step` (devices, events, probes, checks, network);
 //! - `network_only`: history, right-hand side, solve and branch update, no devices;
-//! - `linear_solve/{triangular,inverse,faer}`: the factorized solve alone, per method;
-//! - `full_step_7_machines`, `run_1.5s_7_machines`: the same with the machine helper's
-//!   `SynchronousMachine` (Table 5.1 data, constant Efd and Pm) as the seven devices;
+//! - `linear_solve/{sparse,triangular,inverse,faer}`: the factorized solve alone, per method;
+//! - `full_step_7_machines`, `run_1.5s_7_machines`: the same with `SynchronousMachine`
+//!   (Table 5.1 data, constant Efd and Pm) as the seven devices, in a
+//!   `Simulation<SynchronousMachine>` as the sweep runs them (machines stepped side by side);
 //! - `full_step_7_machines_with_controls`: the same machines with the thesis units' controls
 //!   (SCRX exciter, mechanical-hydraulic governor and hydro turbine, Tables 5.2-5.5), which is
 //!   what the "7 machines with controls" asks for;
 //! - `run_1.5s`: a whole 1.5 s run at 50 µs (30 000 steps) from the steady-state start,
 //!   including a three-phase fault at 0.1 s cleared by tripping TL1 (two new topologies).
+//!
+//! The target, the controlled step over the sparse solve, is also measured as one
+//! ratio in alternating short rounds, which holds better on a shared machine than two rows of
+//! this bench: `cargo bench -p emt-core --bench step_ratio`.
 //!
 //! `cargo bench -p emt-core --bench step`
 

@@ -6,13 +6,15 @@
 //!
 //! 1. events due at the current boundary switch breakers and faults; a new switch state picks
 //!    its cached factorization (or factorizes once);
-//! 2. each device predicts its injection for `t + Δt`;
+//! 2. the devices predict their injections for `t + Δt` (all at once,
+//!    [`NortonDevice::injections_a`], so that a device type can step several side by side);
 //! 3. the network is solved (two backward-Euler half steps right after a switching; devices
 //!    are told before their injection (`NortonDevice::damp_next_step`) and may renew it from
 //!    the mid-step voltage (`NortonDevice::mid_step_injection_a`));
-//! 4. each device is given its terminal voltages; breakers waiting for a current zero open if
-//!    their current changed sign; currents are checked against the divergence bound; probes
-//!    record (every `record_every` steps) into buffers reserved before the loop.
+//! 4. the devices are given their terminal voltages ([`NortonDevice::accept_voltages`]);
+//!    breakers waiting for a current zero open if their current changed sign; currents are
+//!    checked against the divergence bound; probes record (every `record_every` steps) into
+//!    buffers reserved before the loop.
 //!
 //! ```
 //! use emt_core::network::{Network, SourceWaveform, CoupledRl, BreakerOptions, OpenMode};
