@@ -128,6 +128,26 @@ fn diagonal_of(m: &Mat3) -> Option<[f64; 3]> {
     uncoupled.then(|| [m[0][0], m[1][1], m[2][2]])
 }
 
+/// The live terms of the branches with history (R–L and C), by the node they load. Almost
+/// every node has exactly two (a branch end on each side, or a row and its transformer
+/// winding), so each node's first two terms are computed node by node into its entry,
+/// `(0 − c₀·h₀) − c₁·h₁` (the bits of subtracting them one by one from a cleared entry), as
+/// straight loads and one store per node with no read-modify-write of the right-hand side
+/// (no store-to-load chain through an entry); the few further terms of the busier nodes are
+/// then subtracted in branch order. A node with fewer than two terms takes `1·h` of the zero
+/// slot past the last row for the missing ones (`a − 1·(+0)` is `a` for every `a`, and a
+/// node without terms gets `(0 − 0) − 0 = +0`, a cleared entry).
+#[derive(Debug, Default)]
+struct HistoryScatter {
+    /// Row (into the history currents) and coefficient of each node's first and second term.
+    first_row: Vec<u32>,
+    first_coef: Vec<f64>,
+    second_row: Vec<u32>,
+    second_coef: Vec<f64>,
+    /// Every further term, in branch, row, term order.
+    rest: Vec<Term>,
+}
+
 /// Where a branch's rows go in the flat row order (the order of the groups below).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum RowGroup {
@@ -158,9 +178,23 @@ pub(crate) struct Switch {
     pub g_closed: f64,
     pub closed: bool,
     pub pending_open: Option<OpenMode>,
-    pub i: f64,
+    /// The current one (sub)step earlier, kept only while some opening waits for a current
+    /// zero (the current itself is in the flat current vector).
     pub i_prev: f64,
     pub default_open_mode: OpenMode,
+}
+
+/// The switches as the step loop reads them, in struct-of-arrays form: `i = g·(x[p] − x[q])`,
+/// masked to +0 for an open switch (what the branch on `closed` gave, without the branch).
+/// The mask follows the active topology (set with it in `select_topology`, as are the
+/// right-hand side's switch terms).
+#[derive(Debug, Default)]
+struct SwitchRows {
+    p: Vec<u32>,
+    q: Vec<u32>,
+    g_closed: Vec<f64>,
+    /// All ones for a closed switch, zero for an open one.
+    closed_mask: Vec<u64>,
 }
 
 #[derive(Debug, Clone)]
@@ -204,8 +238,10 @@ pub struct NodalSolver {
     /// switch order, as of the active topology: the right-hand side's switch terms without
     /// scanning every switch each step. Capacity for every switch is reserved.
     switch_couplings: Vec<Coupling>,
-    /// Whether any switch waits for a current zero (most steps none: no scan).
+    /// Whether any switch waits for a current zero (most steps none: no scan, and no
+    /// previous currents kept).
     any_pending_open: bool,
+    switch_rows: SwitchRows,
     /// The branch voltages `A·x` are gathered term by term, ordered by the term's place in
     /// its row (all first terms, then all second terms, …): consecutive gathers accumulate
     /// into different rows, and each row still sums its terms in their original order (the
@@ -221,19 +257,16 @@ pub struct NodalSolver {
     /// Whether some row has no live term (a branch from ground to ground): only then are
     /// the branch voltages cleared before the gathers, since no first term writes that row.
     rows_without_terms: bool,
-    /// The live terms of the branches with history (R–L and C) in branch, row, term order
-    /// (the order the right-hand side has always been summed in), split in two: the first
-    /// term into each right-hand-side entry sets it (`0 − t`: the bits of subtracting from a
-    /// cleared entry), the rest subtract, each entry's terms still in that order. The
-    /// entries no history term reaches are cleared from a list, so the vector is never
-    /// cleared whole (a memset call per step).
-    scatter_first: Vec<Term>,
-    scatter_rest: Vec<Term>,
-    rhs_untouched: Vec<u32>,
+    /// The history currents into the right-hand side, `rhs_j = −Σ coef·h_row` over node j's
+    /// terms, summed in the order the right-hand side has always been summed in (branch, row,
+    /// term order, starting from a cleared entry).
+    history_into_rhs: HistoryScatter,
     scalar: ScalarRows,
-    /// The coupled branches' companions, in flat row order (after the scalar rows).
+    /// The coupled branches' companions, in flat row order (after the scalar rows), each
+    /// matrix stored transposed (by columns) for `mv3_by_columns`.
     coupled: Vec<BranchKind>,
-    /// Branch voltages `A·x` and history currents, one per flat row.
+    /// Branch voltages `A·x` and history currents, one per flat row; the history currents
+    /// end with one more entry, the always-zero slot of `HistoryScatter`.
     branch_v: Vec<f64>,
     branch_h: Vec<f64>,
     cache: FactorCache,
@@ -269,6 +302,26 @@ fn mv3(m: &Mat3, v: &[f64; 3]) -> [f64; 3] {
         m[1][0] * v[0] + m[1][1] * v[1] + m[1][2] * v[2],
         m[2][0] * v[0] + m[2][1] * v[1] + m[2][2] * v[2],
     ]
+}
+
+/// `M·v` from the columns of M (`cols[k]` is column k), each row summed in `mv3`'s order
+/// (the same bits): stored this way, rows 0 and 1 of each column are adjacent, so the
+/// compiler does them as one two-lane product per column without first gathering the
+/// matrix's entries across rows.
+#[inline(always)]
+fn mv3_by_columns(cols: &Mat3, v: &[f64; 3]) -> [f64; 3] {
+    let row = |r: usize| cols[0][r] * v[0] + cols[1][r] * v[1] + cols[2][r] * v[2];
+    [row(0), row(1), row(2)]
+}
+
+fn transpose(m: &Mat3) -> Mat3 {
+    let mut t = [[0.0; 3]; 3];
+    for (r, row) in m.iter().enumerate() {
+        for (c, &x) in row.iter().enumerate() {
+            t[c][r] = x;
+        }
+    }
+    t
 }
 
 #[inline(always)]
@@ -505,7 +558,15 @@ impl NodalSolver {
             let d = |m: &Mat3| diagonal_of(m).unwrap_or([0.0; 3]);
             let (g, hv, hi) = match (RowGroup::of(&b.kind), &b.kind) {
                 (RowGroup::Coupled, kind) => {
-                    coupled.push(kind.clone());
+                    coupled.push(match kind {
+                        BranchKind::Rl { g, g_amr, g_a } => BranchKind::Rl {
+                            g: transpose(g),
+                            g_amr: transpose(g_amr),
+                            g_a: transpose(g_a),
+                        },
+                        BranchKind::C { gc } => BranchKind::C { gc: transpose(gc) },
+                        BranchKind::G { g } => BranchKind::G { g: transpose(g) },
+                    });
                     continue;
                 }
                 (_, BranchKind::Rl { g, g_amr, .. }) => (d(g), d(g), d(g_amr)),
@@ -532,7 +593,6 @@ impl NodalSolver {
                 g_closed: 1.0 / s.r_closed_ohm,
                 closed: s.closed,
                 pending_open: None,
-                i: 0.0,
                 i_prev: 0.0,
                 default_open_mode: s.open_mode,
             })
@@ -574,6 +634,13 @@ impl NodalSolver {
                 }
             }
         }
+        let end = |n: usize| u32::try_from(n).expect("node count fits in u32");
+        let switch_rows = SwitchRows {
+            p: switches.iter().map(|s| end(s.p)).collect(),
+            q: switches.iter().map(|s| end(s.q)).collect(),
+            g_closed: switches.iter().map(|s| s.g_closed).collect(),
+            closed_mask: vec![0; switches.len()],
+        };
         let n_currents = offset + switches.len();
         let network_switches = switches.len();
         let term = |b: &Branch, r: usize, k: usize| Term {
@@ -609,21 +676,34 @@ impl NodalSolver {
                 }
             }
         }
-        let mut touched = vec![false; n_x];
-        let (mut scatter_first, mut scatter_rest) = (Vec::new(), Vec::new());
+        let zero_slot = u32::try_from(offset).expect("row count fits in u32");
+        let mut history_into_rhs = HistoryScatter {
+            first_row: vec![zero_slot; n_x],
+            first_coef: vec![1.0; n_x],
+            second_row: vec![zero_slot; n_x],
+            second_coef: vec![1.0; n_x],
+            rest: Vec::new(),
+        };
+        let mut terms_seen = vec![0usize; n_x];
         for t in scatter_terms {
-            let seen = &mut touched[t.x as usize];
-            if *seen {
-                scatter_rest.push(t);
-            } else {
-                *seen = true;
-                scatter_first.push(t);
+            let (j, seen) = (t.x as usize, &mut terms_seen[t.x as usize]);
+            match *seen {
+                0 => {
+                    (
+                        history_into_rhs.first_row[j],
+                        history_into_rhs.first_coef[j],
+                    ) = (t.row, t.coef)
+                }
+                1 => {
+                    (
+                        history_into_rhs.second_row[j],
+                        history_into_rhs.second_coef[j],
+                    ) = (t.row, t.coef)
+                }
+                _ => history_into_rhs.rest.push(t),
             }
+            *seen += 1;
         }
-        let rhs_untouched = (0..n_x)
-            .filter(|&j| !touched[j])
-            .map(|j| u32::try_from(j).expect("node count fits in u32"))
-            .collect();
         let rows_without_terms = branches.iter().any(|b| b.lens[..b.m].contains(&0));
         let mut solver = Self {
             rows_without_terms,
@@ -633,11 +713,10 @@ impl NodalSolver {
             gather_first_other,
             gather_second,
             gather_rest,
-            scatter_first,
-            scatter_rest,
-            rhs_untouched,
+            history_into_rhs,
             branch_v: vec![0.0; offset],
-            branch_h: vec![0.0; offset],
+            // One more than the rows: the zero slot of `HistoryScatter`, never written.
+            branch_h: vec![0.0; offset + 1],
             cache: FactorCache::new(n_u, options.cache_capacity, options.solve_method),
             devices: devices
                 .iter()
@@ -656,6 +735,7 @@ impl NodalSolver {
             couplings,
             switch_couplings: Vec::with_capacity(network_switches),
             any_pending_open: false,
+            switch_rows,
             x: vec![0.0; n_x],
             rhs: vec![0.0; n_x],
             bench_x: vec![0.0; n_u],
@@ -707,6 +787,9 @@ impl NodalSolver {
         let key = self.topology_key();
         let (n_u, n_x) = (self.n_u, self.n_x);
         self.switch_couplings.clear();
+        for (mask, s) in self.switch_rows.closed_mask.iter_mut().zip(&self.switches) {
+            *mask = if s.closed { u64::MAX } else { 0 };
+        }
         for s in self.switches.iter().filter(|s| s.closed) {
             let (row, col) = match (s.p < n_u, s.q < n_u) {
                 (true, false) => (s.p, s.q),
@@ -769,6 +852,7 @@ impl NodalSolver {
 
     /// Compute history terms for `rule` and load them (with imposed-voltage couplings) into
     /// the right-hand side. Device injections are added by the caller afterwards.
+    #[allow(clippy::needless_range_loop)] // index loops over equal-length slices vectorize
     pub(crate) fn load_rhs(&mut self, rule: Rule) {
         // The trapezoidal history was computed by `update_branches` (or the start-up); only
         // the backward-Euler half steps need it recomputed.
@@ -792,20 +876,24 @@ impl NodalSolver {
                 self.branch_h[o..o + 3].copy_from_slice(&h);
             }
         }
-        let (rhs, h) = (&mut self.rhs, &self.branch_h);
-        for &j in &self.rhs_untouched {
-            rhs[j as usize] = 0.0;
+        let (rhs, h, sc) = (
+            &mut self.rhs[..],
+            &self.branch_h[..],
+            &self.history_into_rhs,
+        );
+        let n = rhs.len();
+        let (r0, c0) = (&sc.first_row[..n], &sc.first_coef[..n]);
+        let (r1, c1) = (&sc.second_row[..n], &sc.second_coef[..n]);
+        // SAFETY (every unchecked access below): `new` maps every row node into 0..n_x (rhs
+        // has n_x entries) and every row index to at most the zero slot (branch_h's last).
+        let at = |r: u32| {
+            debug_assert!((r as usize) < h.len());
+            unsafe { *h.get_unchecked(r as usize) }
+        };
+        for j in 0..n {
+            rhs[j] = (0.0 - c0[j] * at(r0[j])) - c1[j] * at(r1[j]);
         }
-        // SAFETY (both loops): `new` maps every row node into 0..n_x (rhs has n_x entries)
-        // and every row index below the row count (the length of branch_h).
-        for t in &self.scatter_first {
-            debug_assert!((t.x as usize) < rhs.len() && (t.row as usize) < h.len());
-            unsafe {
-                *rhs.get_unchecked_mut(t.x as usize) =
-                    0.0 - t.coef * *h.get_unchecked(t.row as usize);
-            }
-        }
-        for t in &self.scatter_rest {
+        for t in &sc.rest {
             debug_assert!((t.x as usize) < rhs.len() && (t.row as usize) < h.len());
             unsafe {
                 *rhs.get_unchecked_mut(t.x as usize) -= t.coef * *h.get_unchecked(t.row as usize);
@@ -866,7 +954,7 @@ impl NodalSolver {
         if self.rows_without_terms {
             self.branch_v.fill(0.0);
         }
-        let (bv, x) = (&mut self.branch_v, &self.x);
+        let (bv, x) = (&mut self.branch_v[..], &self.x[..]);
         let general = |bv: &mut [f64], terms: &[Term]| {
             for t in terms {
                 debug_assert!((t.x as usize) < x.len() && (t.row as usize) < bv.len());
@@ -922,29 +1010,41 @@ impl NodalSolver {
             let (v, h_now) = ([v[0], v[1], v[2]], [h[0], h[1], h[2]]);
             let (i, next_h) = match kind {
                 BranchKind::Rl { g, g_amr, .. } => {
-                    let gv = mv3(g, &v);
+                    let gv = mv3_by_columns(g, &v);
                     let i = add3(gv, h_now);
-                    (i, add3(gv, mv3(g_amr, &i)))
+                    (i, add3(gv, mv3_by_columns(g_amr, &i)))
                 }
                 BranchKind::C { gc } => {
-                    let gv = mv3(gc, &v);
+                    let gv = mv3_by_columns(gc, &v);
                     let i = add3(gv, h_now);
                     (i, [-gv[0] - i[0], -gv[1] - i[1], -gv[2] - i[2]])
                 }
-                BranchKind::G { g } => (add3(mv3(g, &v), h_now), [0.0; 3]),
+                BranchKind::G { g } => (add3(mv3_by_columns(g, &v), h_now), [0.0; 3]),
             };
             i_out.copy_from_slice(&i);
             h.copy_from_slice(&next_h);
         }
-        let base = self.currents.len() - self.switches.len();
-        for (k, s) in self.switches.iter_mut().enumerate() {
-            s.i_prev = s.i;
-            s.i = if s.closed {
-                s.g_closed * (self.x[s.p] - self.x[s.q])
-            } else {
-                0.0
-            };
-            self.currents[base + k] = s.i;
+        let n = self.switches.len();
+        let base = self.currents.len() - n;
+        let i = &mut self.currents[base..];
+        if self.any_pending_open {
+            for (s, &i_now) in self.switches.iter_mut().zip(&*i) {
+                s.i_prev = i_now;
+            }
+        }
+        let sw = &self.switch_rows;
+        let (p, q, g, mask) = (
+            &sw.p[..n],
+            &sw.q[..n],
+            &sw.g_closed[..n],
+            &sw.closed_mask[..n],
+        );
+        let (i, x) = (&mut i[..n], &self.x[..]);
+        for k in 0..n {
+            debug_assert!((p[k] as usize) < x.len() && (q[k] as usize) < x.len());
+            // SAFETY: `new` maps both ends of every switch into 0..n_x = x.len().
+            let dv = unsafe { *x.get_unchecked(p[k] as usize) - *x.get_unchecked(q[k] as usize) };
+            i[k] = f64::from_bits((g[k] * dv).to_bits() & mask[k]);
         }
     }
 
@@ -956,11 +1056,12 @@ impl NodalSolver {
         }
         let mut changed = false;
         self.any_pending_open = false;
-        for s in &mut self.switches {
+        let base = self.currents.len() - self.switches.len();
+        for (s, &i) in self.switches.iter_mut().zip(&self.currents[base..]) {
             if let Some(mode) = s.pending_open {
                 let due = match mode {
                     OpenMode::Instant => true,
-                    OpenMode::CurrentZero => s.i == 0.0 || s.i * s.i_prev <= 0.0,
+                    OpenMode::CurrentZero => i == 0.0 || i * s.i_prev <= 0.0,
                 };
                 if due {
                     s.closed = false;
@@ -1256,13 +1357,13 @@ impl NodalSolver {
         }
         let base = self.currents.len() - self.switches.len();
         for (k, s) in self.switches.iter_mut().enumerate() {
-            s.i = if s.closed {
+            let i = if s.closed {
                 s.g_closed * (self.x[s.p] - self.x[s.q])
             } else {
                 0.0
             };
-            s.i_prev = s.i;
-            self.currents[base + k] = s.i;
+            s.i_prev = i;
+            self.currents[base + k] = i;
         }
         Ok(())
     }
