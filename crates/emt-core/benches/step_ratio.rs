@@ -4,14 +4,13 @@
 //!
 //! Criterion measures each row for seconds on its own, so on a shared two-core machine a
 //! burst of load on the other core lands on one row and not the other, and the ratio of two
-//! rows moves by ±10 % from run to run. Here the two are timed in alternating short rounds
-//! (`ROUND` steps, then `ROUND` solves, then the network step without devices, then the step
-//! with the machines taken one after another instead of side by side, the baseline of
-//! `SynchronousMachine::accept_voltages`, then the same with the machines boxed as
-//! `dyn DynDevice`, the default device type of a `Simulation`, which a network of mixed
-//! device types needs), and each round's ratio is taken against the solve rounds beside it: a
-//! burst slows neighbouring rounds of both alike, and the median over the rounds discards the
-//! rest.
+//! rows moves by ±10 % from run to run. Here they are timed in alternating short rounds:
+//! `ROUND` steps; the same with the machines taken one after another instead of side by side
+//! (the baseline of `SynchronousMachine::accept_voltages`); the same with the machines boxed as
+//! `dyn DynDevice` (the default device type of a `Simulation`, which a network of mixed device
+//! types needs); `ROUND` solves; the network step without devices. Each step round's ratio is
+//! taken against the two solve rounds around it: a burst slows neighbouring rounds alike, and
+//! the median over the rounds discards the rest.
 //!
 //! `cargo bench -p emt-core --bench step_ratio`
 
@@ -80,13 +79,14 @@ fn main() {
     });
     for _ in 0..rounds {
         let s = ns_per_op(|| machines.step().expect("steady run"));
+        let a = ns_per_op(|| alone.step().expect("steady run"));
+        let b = ns_per_op(|| boxed.step().expect("steady run"));
         let l = ns_per_op(|| {
             black_box(solve.linear_solve_only());
         });
         let n = ns_per_op(|| network.network_step_only().expect("finite"));
-        let a = ns_per_op(|| alone.step().expect("steady run"));
-        let b = ns_per_op(|| boxed.step().expect("steady run"));
-        // The step rounds sit between two solve rounds: their ratios are to the mean of those.
+        // The three step rounds sit between two solve rounds: their ratios are to the mean
+        // of those.
         let solve_around = 0.5 * (last_solve + l);
         ratio.push(s / solve_around);
         alone_ratio.push(a / solve_around);
