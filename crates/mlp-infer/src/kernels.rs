@@ -87,22 +87,51 @@ impl Avx {
     }
 }
 
-/// Whether this is a Zen or Zen+ core (vendor "AuthenticAMD", family 17h, model < 30h).
+/// Whether this CPU is a Zen or Zen+ core (see [`zen_or_zen_plus`]).
 #[cfg(target_arch = "x86_64")]
 fn splits_256_bit_operations() -> bool {
     use core::arch::x86_64::__cpuid;
     let vendor = __cpuid(0);
-    let amd = (vendor.ebx, vendor.edx, vendor.ecx) == (0x6874_7541, 0x6974_6E65, 0x444D_4163);
-    let sig = __cpuid(1).eax;
-    let (base_family, base_model) = ((sig >> 8) & 0xF, (sig >> 4) & 0xF);
+    zen_or_zen_plus((vendor.ebx, vendor.edx, vendor.ecx), __cpuid(1).eax)
+}
+
+/// Whether CPUID's vendor string (leaf 0: EBX, EDX, ECX) and processor signature (leaf 1: EAX)
+/// name a Zen or Zen+ core: "AuthenticAMD", family 17h, model below 30h.
+#[cfg(target_arch = "x86_64")]
+fn zen_or_zen_plus(vendor: (u32, u32, u32), signature: u32) -> bool {
+    let amd = vendor == (0x6874_7541, 0x6974_6E65, 0x444D_4163);
+    let (base_family, base_model) = ((signature >> 8) & 0xF, (signature >> 4) & 0xF);
     let extended_family = if base_family == 0xF {
-        (sig >> 20) & 0xFF
+        (signature >> 20) & 0xFF
     } else {
         0
     };
     let family = base_family + extended_family;
-    let model = ((sig >> 12) & 0xF0) | base_model;
+    let model = ((signature >> 12) & 0xF0) | base_model;
     amd && family == 0x17 && model < 0x30
+}
+
+#[cfg(all(test, target_arch = "x86_64"))]
+mod tests {
+    use super::zen_or_zen_plus;
+
+    const AMD: (u32, u32, u32) = (0x6874_7541, 0x6974_6E65, 0x444D_4163); // "AuthenticAMD"
+    const INTEL: (u32, u32, u32) = (0x756E_6547, 0x4965_6E69, 0x6C65_746E); // "GenuineIntel"
+
+    #[test]
+    fn zen_and_zen_plus_are_told_from_later_cores_by_their_cpuid_signature() {
+        // Reference: the processor signatures (CPUID leaf 1, EAX) AMD and Intel publish for
+        // these parts (family, model, stepping in the extended/base fields).
+        assert!(zen_or_zen_plus(AMD, 0x0080_0F11)); // Ryzen 7 1700, EPYC 7001: Zen, 17h/01h
+        assert!(zen_or_zen_plus(AMD, 0x0080_0F82)); // Ryzen 7 2700X: Zen+, 17h/08h
+        assert!(zen_or_zen_plus(AMD, 0x0081_0F10)); // Ryzen 5 2400G: Zen, 17h/11h
+        assert!(!zen_or_zen_plus(AMD, 0x0083_0F10)); // EPYC 7002: Zen 2, 17h/31h
+        assert!(!zen_or_zen_plus(AMD, 0x0087_0F10)); // Ryzen 7 3700X: Zen 2, 17h/71h
+        assert!(!zen_or_zen_plus(AMD, 0x00A2_0F10)); // Ryzen 9 5950X: Zen 3, 19h/21h
+        assert!(!zen_or_zen_plus(INTEL, 0x0008_06F8)); // Xeon (Sapphire Rapids), 6/8Fh
+        // An Intel signature that decodes to family 17h must still not count.
+        assert!(!zen_or_zen_plus(INTEL, 0x0080_0F11));
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
