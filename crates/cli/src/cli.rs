@@ -32,6 +32,8 @@ pub enum Command {
     Merge(MergeArgs),
     /// Run the IEEE C37.118.1 test signals through a phasor estimator and report compliance.
     PmuCompliance(PmuComplianceArgs),
+    /// Estimate rotor angle and speed live from a PMU's IEEE C37.118.2 stream (JSON lines).
+    Estimate(EstimateArgs),
 }
 
 /// The scenario a run simulates; shared by `simulate` and `cct`.
@@ -161,4 +163,45 @@ pub struct PmuComplianceArgs {
     /// Nominal frequency in Hz.
     #[arg(long = "f0", default_value_t = 60.0)]
     pub f0_hz: f64,
+}
+
+/// `rotorgen estimate`: a C37.118.2 client over TCP. It sends turn off, send CFG-2, turn on;
+/// maps the CFG-2's channels to the model's report layout by name; and writes one JSON line per
+/// estimate on stdout (`valid: false` lines for frames whose STAT says their data are invalid or
+/// unsynchronised). Faults of the stream are reported on stderr and counted in a final summary;
+/// a closed or silent connection is retried with back-off.
+#[derive(Debug, Args)]
+pub struct EstimateArgs {
+    /// The exported model (`rotorest.export`, docs/model-format.md).
+    #[arg(long)]
+    pub model: PathBuf,
+    /// The PMU or PDC, HOST:PORT.
+    #[arg(long)]
+    pub connect: String,
+    /// The stream's IDCODE (the commands' destination; its CFG-2 must carry it).
+    #[arg(long)]
+    pub idcode: u16,
+    /// A TOML file: `nominal_voltage_v` and `nominal_current_a` (the per-unit bases: rated
+    /// phase-to-ground RMS voltage, base RMS current), and `[channels]` renaming the stream's
+    /// channels to the model's (`"VA" = "v_a"` gives `v_a_mag_pu`, `v_a_ang_rad`).
+    #[arg(long)]
+    pub map: Option<PathBuf>,
+    /// Not implemented yet: write the estimates and received phasors to MCAP.
+    #[arg(long)]
+    pub record: Option<PathBuf>,
+    /// Not implemented yet: serve the estimates as a C37.118.2 stream on this port.
+    #[arg(long)]
+    pub serve: Option<u16>,
+    /// Stop after this many data frames (0: run until Ctrl-C).
+    #[arg(long, default_value_t = 0)]
+    pub max_frames: u64,
+    /// Give up after this many failed connection attempts in a row (0: never).
+    #[arg(long, default_value_t = 0)]
+    pub give_up_after: u32,
+    /// Seconds without a byte before the connection counts as stalled and is made again.
+    #[arg(long = "stall-timeout", default_value_t = 5.0)]
+    pub stall_timeout_s: f64,
+    /// Longest wait between reconnection attempts, seconds (the back-off doubles from 0.1 s).
+    #[arg(long = "max-backoff", default_value_t = 5.0)]
+    pub max_backoff_s: f64,
 }

@@ -29,6 +29,7 @@ fn help_lists_every_command() {
         "case",
         "merge",
         "pmu-compliance",
+        "estimate",
     ] {
         assert!(
             stdout(&out).contains(command),

@@ -7,6 +7,7 @@ use crate::cli::{Cli, Command};
 
 mod case;
 mod cct;
+mod estimate;
 mod pmu_compliance;
 mod simulate;
 mod sweep;
@@ -19,5 +20,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Case(command) => case::run(command),
         Command::Merge(args) => sweep::merge(args),
         Command::PmuCompliance(args) => pmu_compliance::run(args),
+        Command::Estimate(args) => estimate::run(args),
     }
 }
