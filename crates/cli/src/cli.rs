@@ -186,7 +186,9 @@ pub struct EstimateArgs {
     /// channels to the model's (`"VA" = "v_a"` gives `v_a_mag_pu`, `v_a_ang_rad`).
     #[arg(long)]
     pub map: Option<PathBuf>,
-    /// Not implemented yet: write the estimates and received phasors to MCAP.
+    /// Also write the received phasors (`/phasors`: each data frame's report, in the model's
+    /// units) and the estimates (`/estimate`: the stdout lines) as JSON messages to this MCAP
+    /// file, time-stamped from SOC/FRACSEC; written as `F.tmp` and renamed when finished.
     #[arg(long)]
     pub record: Option<PathBuf>,
     /// Not implemented yet: serve the estimates as a C37.118.2 stream on this port.

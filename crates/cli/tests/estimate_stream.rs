@@ -264,6 +264,8 @@ fn a_broken_stream_is_counted_and_never_gives_a_valid_looking_estimate() {
             "--give-up-after",
             "20",
         ])
+        .arg("--record")
+        .arg(dir.join("live.mcap"))
         .output()
         .expect("rotorgen runs");
     server.join().expect("the test PMU ran its script");
@@ -349,6 +351,18 @@ fn a_broken_stream_is_counted_and_never_gives_a_valid_looking_estimate() {
         assert_eq!(f32_of(l, "delta_rad"), Some(d as f32), "δ at frame {k}");
         assert_eq!(f32_of(l, "omega_pu"), Some(w as f32), "ω at frame {k}");
     }
+    // The recording: every frame that reached the STAT check (all but the late one), and the
+    // stdout lines, read back with the mcap crate's reader.
+    let rec = std::fs::read(dir.join("live.mcap")).expect("the recording is there");
+    assert!(!dir.join("live.mcap.tmp").exists());
+    let mut topics = std::collections::BTreeMap::<String, usize>::new();
+    for m in mcap::MessageStream::new(&rec).expect("an MCAP file") {
+        *topics
+            .entry(m.expect("a message").channel.topic.clone())
+            .or_default() += 1;
+    }
+    assert_eq!(topics.get("/phasors"), Some(&25), "{topics:?}");
+    assert_eq!(topics.get("/estimate"), Some(&lines.len()), "{topics:?}");
     let after_change = offline(&buf[..n], 19..22);
     let l = at(21).next().expect("estimate");
     assert_eq!(f32_of(l, "delta_rad"), Some(after_change[0].0 as f32));

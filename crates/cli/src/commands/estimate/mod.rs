@@ -6,9 +6,11 @@
 //! data are invalid or the clock unsynchronised, a configuration change, a closed or silent
 //! connection. After any of them the estimator's history restarts (its lagged inputs would mix
 //! reports across the hole) and the first estimate after it says `after_gap`. A dropped
-//! connection is retried with back-off, and each new connection reads CFG-2 again.
+//! connection is retried with back-off, and each new connection reads CFG-2 again. With
+//! `--record`, the reports and estimates also go to an MCAP file (`record`).
 
 mod mapping;
+mod record;
 mod session;
 
 use std::io::Write;
@@ -67,9 +69,13 @@ pub fn run(args: EstimateArgs) -> anyhow::Result<ExitCode> {
     est.load(&model)
         .map_err(|e| anyhow!("loading the model '{}': {e}", args.model.display()))?;
     let model_channels: Vec<String> = est.report_layout().iter().map(String::from).collect();
-    if args.record.is_some() || args.serve.is_some() {
-        anyhow::bail!("--record and --serve are not implemented yet");
+    if args.serve.is_some() {
+        anyhow::bail!("--serve is not implemented yet");
     }
+    let mut recorder = match &args.record {
+        Some(path) => Some(record::Recorder::create(path)?),
+        None => None,
+    };
     let stop = Arc::new(AtomicBool::new(false));
     let flag = Arc::clone(&stop);
     // A second handler (another command in the same process) cannot exist; ignore the error.
@@ -85,9 +91,25 @@ pub fn run(args: EstimateArgs) -> anyhow::Result<ExitCode> {
         counts: &mut counts,
         stop: &stop,
         first: true,
+        recorder: recorder.as_mut(),
+        record_failed: false,
     };
     let code = run_sessions(&mut session)?;
+    let record_failed = session.record_failed;
     print_summary(&counts);
+    match recorder {
+        Some(r) if !record_failed => {
+            let path = r.finish()?;
+            warn(format_args!("recorded to '{}'", path.display()));
+        }
+        Some(_) => {
+            warn(format_args!(
+                "the recording failed; its .tmp file is incomplete"
+            ));
+            return Ok(ExitCode::FAILURE);
+        }
+        None => {}
+    }
     Ok(code)
 }
 

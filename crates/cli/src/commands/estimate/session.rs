@@ -9,6 +9,7 @@ use anyhow::{Context, anyhow};
 use c37118::{Command, CommandFrame, Config, ConfigKind, Frame, FrameError, Framed, Framer};
 
 use super::mapping::{MapFile, StreamMap};
+use super::record::{Recorder, time_ns};
 use super::{Core, Counts, warn};
 use crate::cli::EstimateArgs;
 
@@ -37,6 +38,9 @@ pub struct Session<'a> {
     pub stop: &'a AtomicBool,
     /// No stream has started yet: a CFG-2 the model cannot use is then fatal.
     pub first: bool,
+    pub recorder: Option<&'a mut Recorder>,
+    /// A write to the recording failed: it stopped, and is left incomplete.
+    pub record_failed: bool,
 }
 
 /// The state of a stream while it runs.
@@ -359,6 +363,13 @@ impl Session<'_> {
         }
         st.announced = announced;
         let (soc, frac) = (d.prefix.soc, d.prefix.fraction());
+        let t_ns = time_ns(soc, frac, st.cfg.time_base);
+        st.map.report(d, &mut st.report);
+        if let Some(r) = self.recorder.as_deref_mut() {
+            let stat: Vec<u16> = d.pmus.iter().map(|p| p.stat.0).collect();
+            let result = r.phasors(t_ns, soc, frac, &stat, &st.map.names, &st.report);
+            self.recorded(result);
+        }
         let invalid = if d.pmus.iter().any(|p| p.stat.data_error() != 0) {
             self.counts.stat_invalid += 1;
             Some("stat_data_invalid")
@@ -373,9 +384,8 @@ impl Session<'_> {
                 "frame at {t:.6} s: {reason}; no estimate, the history restarts"
             ));
             self.hole(st);
-            return write_line(out, &invalid_line(t, soc, frac, reason));
+            return self.emit(out, t_ns, &invalid_line(t, soc, frac, reason));
         }
-        st.map.report(d, &mut st.report);
         match self.est.push(&st.report) {
             Ok(None) => {
                 self.counts.warmup_frames += 1;
@@ -392,14 +402,39 @@ impl Session<'_> {
                     "delta_next_rad": f(e.delta_next_rad), "omega_next_pu": f(e.omega_next_pu),
                     "sin_cos_norm": f(e.sin_cos_norm),
                 });
-                write_line(out, &line)
+                self.emit(out, t_ns, &line)
             }
             Err(e) => {
                 self.counts.nonfinite_reports += 1;
                 warn(format_args!("frame at {t:.6} s: {e}; no estimate"));
                 st.after_gap = true;
-                write_line(out, &invalid_line(t, soc, frac, "nonfinite_input"))
+                self.emit(out, t_ns, &invalid_line(t, soc, frac, "nonfinite_input"))
             }
+        }
+    }
+}
+
+impl Session<'_> {
+    /// One stdout line, and the same in the recording.
+    fn emit(
+        &mut self,
+        out: &mut impl Write,
+        t_ns: u64,
+        line: &serde_json::Value,
+    ) -> anyhow::Result<()> {
+        if let Some(r) = self.recorder.as_deref_mut() {
+            let result = r.estimate(t_ns, line);
+            self.recorded(result);
+        }
+        write_line(out, line)
+    }
+
+    /// A failed write stops the recording (the stream goes on) and leaves it incomplete.
+    fn recorded(&mut self, result: anyhow::Result<()>) {
+        if let Err(e) = result {
+            warn(format_args!("{e:#}; recording stopped"));
+            self.recorder = None;
+            self.record_failed = true;
         }
     }
 }
