@@ -224,3 +224,94 @@ impl StreamMap {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use c37118::{
+        Config, ConfigKind, DataFrame, Format, FrameType, Phasor, PhasorChannel, PhasorKind,
+        PmuConfig, PmuData, Prefix, Stat,
+    };
+
+    use super::*;
+
+    fn cfg() -> Config {
+        let ph = |name: &str, kind| PhasorChannel {
+            name: name.into(),
+            kind,
+            scale: 0,
+        };
+        Config {
+            kind: ConfigKind::Cfg2,
+            prefix: Prefix::new(FrameType::Cfg2, 1, 0, 0),
+            time_base: 1_000_000,
+            time_base_flags: 0,
+            pmus: vec![PmuConfig {
+                station: "S".into(),
+                idcode: 1,
+                format: Format::from_bits(0b1110),
+                phasors: vec![ph("VA", PhasorKind::Voltage), ph("IA", PhasorKind::Current)],
+                analogs: vec![],
+                digitals: vec![],
+                nominal_hz: 60.0,
+                cfg_count: 0,
+            }],
+            data_rate: 60,
+        }
+    }
+
+    fn model(names: &[&str]) -> Vec<String> {
+        names.iter().map(|s| s.to_string()).collect()
+    }
+
+    #[test]
+    fn channels_are_renamed_and_converted_to_per_unit_and_radians() {
+        let map: MapFile = toml::from_str(
+            "nominal_voltage_v = 1000.0\nnominal_current_a = 50.0\n[channels]\nVA = \"v_a\"\n",
+        )
+        .expect("map");
+        let wanted = model(&["frequency_hz", "IA_ang_rad", "v_a_mag_pu", "v_a_ang_rad"]);
+        let m = StreamMap::new(&cfg(), &map, &wanted).expect("covers the model");
+        // The stream's order, the model's names only.
+        assert_eq!(
+            m.names,
+            ["v_a_mag_pu", "v_a_ang_rad", "IA_ang_rad", "frequency_hz"]
+        );
+        let d = DataFrame {
+            prefix: Prefix::new(FrameType::Data, 1, 0, 0),
+            pmus: vec![PmuData {
+                stat: Stat(0),
+                // Rectangular: 3-4-5 triangle, so |V| = 500 V = 0.5 pu.
+                phasors: vec![
+                    Phasor::Rect {
+                        re: 300.0,
+                        im: 400.0,
+                    },
+                    Phasor::Rect { re: 0.0, im: -2.0 },
+                ],
+                freq_hz: 59.5,
+                dfreq_hz_per_s: 0.0,
+                analogs: vec![],
+                digitals: vec![],
+            }],
+        };
+        let mut r = Vec::new();
+        m.report(&d, &mut r);
+        let ang = 400f64.atan2(300.0) as f32;
+        assert_eq!(r, [0.5, ang, -std::f32::consts::FRAC_PI_2, 59.5]);
+    }
+
+    #[test]
+    fn a_magnitude_without_its_base_or_a_missing_channel_is_an_error() {
+        let map: MapFile = toml::from_str("nominal_current_a = 50.0\n").expect("map");
+        let err = StreamMap::new(&cfg(), &map, &model(&["VA_mag_pu"])).expect_err("no base");
+        assert!(err.to_string().contains("`nominal_voltage_v`"), "{err}");
+        let err = StreamMap::new(&cfg(), &map, &model(&["VB_ang_rad"])).expect_err("absent");
+        let msg = err.to_string();
+        assert!(
+            msg.contains("'VB_ang_rad'") && msg.contains("VA_ang_rad"),
+            "{msg}"
+        );
+        let bad: Result<MapFile, _> = toml::from_str("nominal_volts = 1.0\n");
+        assert!(bad.is_err(), "unknown keys are refused");
+    }
+}
