@@ -1,7 +1,7 @@
 //! `rotorgen estimate` against a scripted PMU of our own (a TCP server in this test) that breaks
 //! its stream in every way issue 17 lists: a corrupt CRC, bytes that are not a frame, a lost and
-//! a late frame, STAT saying data invalid and sync lost, another IDCODE, a CFG-2 change, and a
-//! closed connection. The counts must be exact, the process must stream on to the end, and no
+//! a late frame, STAT saying data invalid and sync lost, another IDCODE, a CFG-2 change (sent,
+//! and unsent: data frames of another layout), and a closed connection. The counts must be exact, the process must stream on to the end, and no
 //! faulty frame may give a valid-looking estimate.
 //!
 //! Reference for the estimates themselves: the same reports pushed offline into `mlp-infer`
@@ -179,8 +179,15 @@ fn pmu(listener: TcpListener) {
     let (mut sock, _) = listener.accept().expect("second connection");
     let mut framer = Framer::new();
     serve_until(&mut sock, &mut framer, &first, Command::TurnOn);
+    // The PMU changes its configuration without sending it: a data frame of another length
+    // (cfg_mismatches 1), upon which the client asks for CFG-2 again (cfg_changes 2).
+    let mut wider = order.clone();
+    wider.push("extra".into());
+    let wider = cfg(&wider, 3);
+    send(&mut sock, &data(&wider, 99, 0, ID));
+    serve_until(&mut sock, &mut framer, &wider, Command::SendCfg2);
     for k in 100..105 {
-        send(&mut sock, &data(&first, k, 0, ID));
+        send(&mut sock, &data(&wider, k, 0, ID));
     }
     // Wait for the client's turn-off (it stops at --max-frames), then close.
     let mut buf = [0u8; 256];
@@ -258,7 +265,7 @@ fn a_broken_stream_is_counted_and_never_gives_a_valid_looking_estimate() {
         .arg(&map)
         .args([
             "--max-frames",
-            "26",
+            "27",
             "--stall-timeout",
             "10",
             "--give-up-after",
@@ -288,12 +295,12 @@ fn a_broken_stream_is_counted_and_never_gives_a_valid_looking_estimate() {
         ("frames_missing", 3),
         ("late_frames", 1),
         ("foreign_idcode", 1),
-        ("cfg_changes", 1),
+        ("cfg_changes", 2),
         ("stat_invalid", 1),
         ("stat_sync_lost", 1),
-        // 5 + 4 + 2 + 3 + 1 + 2 (k = 18 twice) + 4 on the first connection, 5 on the second.
-        ("data_frames", 26),
-        ("cfg_mismatches", 0),
+        // 5 + 4 + 2 + 3 + 1 + 2 (k = 18 twice) + 4 on the first connection, 1 + 5 on the second.
+        ("data_frames", 27),
+        ("cfg_mismatches", 1),
         ("malformed_frames", 0),
     ];
     for (key, want) in expect {
