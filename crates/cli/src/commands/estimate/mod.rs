@@ -94,9 +94,10 @@ pub fn run(args: EstimateArgs) -> anyhow::Result<ExitCode> {
         recorder: recorder.as_mut(),
         record_failed: false,
     };
-    let code = run_sessions(&mut session)?;
+    let result = run_sessions(&mut session);
     let record_failed = session.record_failed;
     print_summary(&counts);
+    let code = result?;
     match recorder {
         Some(r) if !record_failed => {
             let path = r.finish()?;

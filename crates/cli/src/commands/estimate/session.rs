@@ -229,6 +229,7 @@ impl Session<'_> {
             while let Some(item) = framer.next_frame() {
                 match self.on_item(item, sock, st, &mut out) {
                     Ok(()) => {}
+                    Err(e) if e.is::<StdoutFailed>() => return Err(Failure::Fatal(e)),
                     Err(e) => return Err(Failure::Retry(e)),
                 }
                 if self.frames_done() {
@@ -446,9 +447,14 @@ fn invalid_line(t: f64, soc: u32, frac: u32, reason: &str) -> serde_json::Value 
     })
 }
 
+/// Stdout is gone (a closed pipe): nothing can read the estimates, so the run ends.
+#[derive(Debug, thiserror::Error)]
+#[error("writing to stdout: {0}")]
+struct StdoutFailed(std::io::Error);
+
 /// One line, flushed at once: a relay reads estimates as they come.
 fn write_line(out: &mut impl Write, v: &serde_json::Value) -> anyhow::Result<()> {
     writeln!(out, "{v}")
         .and_then(|()| out.flush())
-        .context("writing to stdout")
+        .map_err(|e| StdoutFailed(e).into())
 }
