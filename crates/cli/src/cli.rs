@@ -191,9 +191,6 @@ pub struct EstimateArgs {
     /// file, time-stamped from SOC/FRACSEC; written as `F.tmp` and renamed when finished.
     #[arg(long)]
     pub record: Option<PathBuf>,
-    /// Not implemented yet: serve the estimates as a C37.118.2 stream on this port.
-    #[arg(long)]
-    pub serve: Option<u16>,
     /// Stop after this many data frames (0: run until Ctrl-C).
     #[arg(long, default_value_t = 0)]
     pub max_frames: u64,

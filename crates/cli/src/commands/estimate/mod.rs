@@ -69,9 +69,6 @@ pub fn run(args: EstimateArgs) -> anyhow::Result<ExitCode> {
     est.load(&model)
         .map_err(|e| anyhow!("loading the model '{}': {e}", args.model.display()))?;
     let model_channels: Vec<String> = est.report_layout().iter().map(String::from).collect();
-    if args.serve.is_some() {
-        anyhow::bail!("--serve is not implemented yet");
-    }
     let mut recorder = match &args.record {
         Some(path) => Some(record::Recorder::create(path)?),
         None => None,
