@@ -6,7 +6,10 @@
 
 use emt_core::control::exciter::ExciterParams;
 use emt_core::control::governor::GovernorParams;
-use emt_core::control::{Ac1aParams, HydroTurbineParams, MechHydraulicParams, ScrxParams};
+use emt_core::control::{
+    Ac1aParams, Exdc2Params, HydroTurbineParams, MechHydraulicParams, SaturationCurve, ScrxParams,
+    SexsParams, Tgov1Params,
+};
 use emt_core::device::NortonDevice;
 use emt_core::machine::{
     MachineBase, MachineControls, MachineData, MachineSaturation, OperatingPoint, SaturationFlux,
@@ -22,11 +25,12 @@ fn balanced_v(op: &OperatingPoint, base: &MachineBase, t: f64) -> [f64; 3] {
     [0.0, 1.0, 2.0].map(|k| vpk * (w * t + op.v_angle_rad - k * 2.0 * PI / 3.0).cos())
 }
 
+/// Max |Δδ| (°), max |ω − 1| (pu), max |ΔEfd| (pu), max |ΔPm| (pu) over 1.5 s.
 fn run_steady(
     data: &MachineData,
     controls: &MachineControls,
     op: OperatingPoint,
-) -> (f64, f64, f64) {
+) -> (f64, f64, f64, f64) {
     let base = MachineBase {
         s_base_va: 555e6,
         v_base_ll_v: 24e3,
@@ -36,7 +40,8 @@ fn run_steady(
         SynchronousMachine::new(data, base, controls, STEP_S, op).expect("valid machine data");
     let delta0 = m.delta_rad();
     let efd0 = m.efd_pu();
-    let (mut ddelta, mut dw, mut defd) = (0.0_f64, 0.0_f64, 0.0_f64);
+    let pm0 = m.pm_pu();
+    let (mut ddelta, mut dw, mut defd, mut dpm) = (0.0_f64, 0.0_f64, 0.0_f64, 0.0_f64);
     let n = (1.5 / STEP_S).round() as usize;
     for k in 1..=n {
         let t = k as f64 * STEP_S;
@@ -45,14 +50,15 @@ fn run_steady(
         ddelta = ddelta.max((m.delta_rad() - delta0).abs());
         dw = dw.max((m.omega_pu() - 1.0).abs());
         defd = defd.max((m.efd_pu() - efd0).abs());
+        dpm = dpm.max((m.pm_pu() - pm0).abs());
     }
-    (ddelta.to_degrees(), dw, defd)
+    (ddelta.to_degrees(), dw, defd, dpm)
 }
 
-fn check(name: &str, r: (f64, f64, f64)) {
+fn check(name: &str, r: (f64, f64, f64, f64)) {
     println!(
-        "{name}: max |Δδ| {:.3e}°, max |ω − 1| {:.3e} pu, max |ΔEfd| {:.3e} pu",
-        r.0, r.1, r.2
+        "{name}: max |Δδ| {:.3e}°, max |ω − 1| {:.3e} pu, max |ΔEfd| {:.3e} pu, max |ΔPm| {:.3e} pu",
+        r.0, r.1, r.2, r.3
     );
     assert!(r.0 < 0.01, "{name}: δ drifted {}°", r.0);
     assert!(r.1 < 1e-6, "{name}: speed deviation {}", r.1);
@@ -131,6 +137,75 @@ fn loaded_hydro_unit_with_scrx_and_governor_stays_at_its_phasor_operating_point(
     };
     let r = run_steady(&MachineData::thesis_table_5_1(), &controls, op);
     check("Table 5.1 + SCRX + Table 5.5 governor", r);
+}
+
+/// The PSS/E controls flat start: EFD and Pm back-computed from the operating point, every
+/// state consistent, so nothing moves. Bounds: δ and ω as above; EFD and Pm within 1e-6 pu
+/// (round-off is ~1e-15; an initialization off by even 1e-5 in VREF would move EFD by
+/// KA·1e-5 = 2e-4 within TE, and a Pref off by 1e-5 would move Pm by 1e-5).
+fn check_pss_e(name: &str, controls: &MachineControls, op: OperatingPoint) {
+    let r = run_steady(&MachineData::thesis_table_4_1(), controls, op);
+    check(name, r);
+    assert!(r.2 < 1e-6, "{name}: EFD moved by {}", r.2);
+    assert!(r.3 < 1e-6, "{name}: Pm moved by {}", r.3);
+}
+
+/// Kundur's G1 operating point scaled to the Table 4.1 machine: P 0.78, Q 0.2 at 1.03 pu.
+const KUNDUR_G1_OP: OperatingPoint = OperatingPoint {
+    v_mag_pu: 1.03,
+    v_angle_rad: 0.35,
+    p_pu: 0.78,
+    q_pu: 0.2,
+};
+
+#[test]
+fn machine_with_exdc2_and_tgov1_stays_at_its_phasor_operating_point() {
+    let controls = MachineControls {
+        exciter: ExciterParams::Exdc2(Exdc2Params::kundur_two_area().unwrap()),
+        governor: GovernorParams::Tgov1(Tgov1Params::kundur_two_area()),
+    };
+    check_pss_e(
+        "Table 4.1 + EXDC2 + TGOV1 (Kundur data)",
+        &controls,
+        KUNDUR_G1_OP,
+    );
+}
+
+#[test]
+fn machine_with_saturated_exdc2_and_ke_zero_stays_at_its_phasor_operating_point() {
+    // KE = 0 (set to −SE(EFD0) at the start, so VR0 = 0) with an exciter saturation curve.
+    let controls = MachineControls {
+        exciter: ExciterParams::Exdc2(Exdc2Params {
+            ke: 0.0,
+            saturation: SaturationCurve::exciter_quadratic(3.1, 0.33, 2.3, 0.1).unwrap(),
+            ..Exdc2Params::kundur_two_area().unwrap()
+        }),
+        governor: GovernorParams::Tgov1(Tgov1Params {
+            dt: 0.5,
+            ..Tgov1Params::kundur_two_area()
+        }),
+    };
+    check_pss_e(
+        "Table 4.1 + EXDC2 (KE = 0, SE) + TGOV1",
+        &controls,
+        KUNDUR_G1_OP,
+    );
+}
+
+#[test]
+fn machine_with_sexs_stays_at_its_phasor_operating_point() {
+    let controls = MachineControls {
+        exciter: ExciterParams::Sexs(SexsParams {
+            ta_over_tb: 0.1,
+            tb_s: 10.0,
+            k: 100.0,
+            te_s: 0.05,
+            emin: 0.0,
+            emax: 4.0,
+        }),
+        governor: GovernorParams::Tgov1(Tgov1Params::kundur_two_area()),
+    };
+    check_pss_e("Table 4.1 + SEXS + TGOV1", &controls, KUNDUR_G1_OP);
 }
 
 #[test]

@@ -1,5 +1,5 @@
-//! Excitation systems: constant field voltage, IEEE Std 421.5 AC1A, and the PSS/E SCRX
-//! bus-fed (or solid-fed) static exciter.
+//! Excitation systems: constant field voltage, IEEE Std 421.5 AC1A, the PSS/E SCRX
+//! bus-fed (or solid-fed) static exciter, and (in their own modules) PSS/E EXDC2 and SEXS.
 //!
 //! Inputs each step: the terminal voltage magnitude `vt_pu` (pu of rated) and the field current
 //! `ifd_pu` in the exciter's per unit (`XadIfd`: 1 pu gives 1 pu open-circuit voltage on the
@@ -7,7 +7,9 @@
 //! machine step (a one-step delay at 50 µs, negligible against TE and the field time constant).
 
 use super::blocks::{Lag, LeadLag, LimitKind, Washout};
+use super::exdc2::{Exdc2, Exdc2Params};
 use super::saturation::SaturationCurve;
+use super::sexs::{Sexs, SexsParams};
 use super::{ControlError, check_limits, check_nonneg, check_positive, check_within};
 
 /// IEEE Std 421.5-2005 type AC1A parameters (no OEL/UEL, no PSS input).
@@ -433,6 +435,10 @@ pub enum Exciter {
     Ac1a(Box<Ac1a>),
     /// PSS/E SCRX.
     Scrx(Box<Scrx>),
+    /// PSS/E EXDC2 (IEEE DC2A).
+    Exdc2(Box<Exdc2>),
+    /// PSS/E SEXS.
+    Sexs(Box<Sexs>),
 }
 
 /// Which excitation system to build (the machine builds it for its step).
@@ -444,6 +450,10 @@ pub enum ExciterParams {
     Ac1a(Ac1aParams),
     /// PSS/E SCRX.
     Scrx(ScrxParams),
+    /// PSS/E EXDC2 (IEEE DC2A).
+    Exdc2(Exdc2Params),
+    /// PSS/E SEXS.
+    Sexs(SexsParams),
 }
 
 impl Exciter {
@@ -453,6 +463,8 @@ impl Exciter {
             ExciterParams::Constant => Exciter::Constant { efd_pu: 0.0 },
             ExciterParams::Ac1a(p) => Exciter::Ac1a(Box::new(Ac1a::new(p.clone(), step_s)?)),
             ExciterParams::Scrx(p) => Exciter::Scrx(Box::new(Scrx::new(p.clone(), step_s)?)),
+            ExciterParams::Exdc2(p) => Exciter::Exdc2(Box::new(Exdc2::new(p.clone(), step_s)?)),
+            ExciterParams::Sexs(p) => Exciter::Sexs(Box::new(Sexs::new(p.clone(), step_s)?)),
         })
     }
 
@@ -465,6 +477,8 @@ impl Exciter {
             }
             Exciter::Ac1a(x) => x.init(efd_pu, ifd_pu, vt_pu),
             Exciter::Scrx(x) => x.init(efd_pu, ifd_pu, vt_pu),
+            Exciter::Exdc2(x) => x.init(efd_pu, vt_pu),
+            Exciter::Sexs(x) => x.init(efd_pu, vt_pu),
         }
     }
 
@@ -475,6 +489,8 @@ impl Exciter {
             Exciter::Constant { efd_pu } => *efd_pu,
             Exciter::Ac1a(x) => x.step(vt_pu, ifd_pu),
             Exciter::Scrx(x) => x.step(vt_pu, ifd_pu),
+            Exciter::Exdc2(x) => x.step(vt_pu),
+            Exciter::Sexs(x) => x.step(vt_pu),
         }
     }
 
@@ -484,6 +500,8 @@ impl Exciter {
             Exciter::Constant { efd_pu } => *efd_pu,
             Exciter::Ac1a(x) => x.v_ref_pu(),
             Exciter::Scrx(x) => x.v_ref_pu(),
+            Exciter::Exdc2(x) => x.v_ref_pu(),
+            Exciter::Sexs(x) => x.v_ref_pu(),
         }
     }
 
@@ -493,6 +511,8 @@ impl Exciter {
             Exciter::Constant { efd_pu } => *efd_pu = v,
             Exciter::Ac1a(x) => x.set_v_ref_pu(v),
             Exciter::Scrx(x) => x.set_v_ref_pu(v),
+            Exciter::Exdc2(x) => x.set_v_ref_pu(v),
+            Exciter::Sexs(x) => x.set_v_ref_pu(v),
         }
     }
 }

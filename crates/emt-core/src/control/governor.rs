@@ -1,11 +1,12 @@
 //! Turbine–governors: constant mechanical power, the mechanical–hydraulic hydro governor of
 //! the thesis (Table 5.5) with a non-elastic-water-column hydro turbine (Tables 5.3–5.4), and
-//! PSS/E HYGOV.
+//! PSS/E HYGOV; PSS/E TGOV1 is in its own module.
 //!
 //! Input each step: the speed deviation `d_omega_pu = ω − 1`. Output: mechanical power `Pm`
 //! in pu of the machine base (the machine divides by speed to get torque).
 
 use super::blocks::{DeadBand, Lag, LimitKind, Washout};
+use super::tgov1::{Tgov1, Tgov1Params};
 use super::{ControlError, check_limits, check_nonneg, check_positive, check_within};
 
 /// Hydro turbine with a non-elastic water column (IEEE WG 1992, Kundur §9.1):
@@ -475,6 +476,8 @@ pub enum GovernorParams {
     MechHydraulic(MechHydraulicParams, HydroTurbineParams),
     /// PSS/E HYGOV.
     Hygov(HygovParams),
+    /// PSS/E TGOV1 steam turbine–governor.
+    Tgov1(Tgov1Params),
 }
 
 /// The turbine–governor a machine owns.
@@ -489,6 +492,8 @@ pub enum Governor {
     MechHydraulic(Box<MechHydraulicGovernor>),
     /// PSS/E HYGOV.
     Hygov(Box<Hygov>),
+    /// PSS/E TGOV1.
+    Tgov1(Box<Tgov1>),
 }
 
 impl Governor {
@@ -500,6 +505,7 @@ impl Governor {
                 MechHydraulicGovernor::new(g.clone(), t.clone(), step_s)?,
             )),
             GovernorParams::Hygov(p) => Governor::Hygov(Box::new(Hygov::new(p.clone(), step_s)?)),
+            GovernorParams::Tgov1(p) => Governor::Tgov1(Box::new(Tgov1::new(p.clone(), step_s)?)),
         })
     }
 
@@ -512,6 +518,7 @@ impl Governor {
             }
             Governor::MechHydraulic(g) => g.init(pm_pu),
             Governor::Hygov(g) => g.init(pm_pu),
+            Governor::Tgov1(g) => g.init(pm_pu),
         }
     }
 
@@ -522,13 +529,14 @@ impl Governor {
             Governor::Constant { pm_pu } => *pm_pu,
             Governor::MechHydraulic(g) => g.step(d_omega_pu),
             Governor::Hygov(g) => g.step(d_omega_pu),
+            Governor::Tgov1(g) => g.step(d_omega_pu),
         }
     }
 
     /// Gate position (pu), `None` without a hydro governor.
     pub fn gate_pu(&self) -> Option<f64> {
         match self {
-            Governor::Constant { .. } => None,
+            Governor::Constant { .. } | Governor::Tgov1(_) => None,
             Governor::MechHydraulic(g) => Some(g.gate_pu()),
             Governor::Hygov(g) => Some(g.gate_pu()),
         }

@@ -10,16 +10,22 @@
 
 mod blocks;
 pub mod exciter;
+mod exdc2;
 pub mod governor;
 mod saturation;
+mod sexs;
+mod tgov1;
 
 pub use blocks::{DeadBand, Integrator, Lag, LeadLag, LimitKind, RateLimiter, Washout, max, min};
 pub use exciter::{Ac1a, Ac1aParams, Exciter, ExciterParams, Scrx, ScrxParams, rectifier_fex};
+pub use exdc2::{Exdc2, Exdc2Params};
 pub use governor::{
     Governor, GovernorParams, HydroTurbine, HydroTurbineParams, Hygov, HygovParams,
     MechHydraulicGovernor, MechHydraulicParams,
 };
 pub use saturation::SaturationCurve;
+pub use sexs::{Sexs, SexsParams};
+pub use tgov1::{Tgov1, Tgov1Params};
 
 /// A control parameter or operating point that cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -58,6 +58,34 @@ impl SaturationCurve {
         Ok(Self::Quadratic { a, b })
     }
 
+    /// The PSS/E quadratic exciter saturation `SE(EFD)` of the DC exciters (EXDC2, IEEEX1)
+    /// from their `E1, SE(E1), E2, SE(E2)` constants, the points in either order.
+    ///
+    /// A point with `E·SE(E) = 0` gives no saturation at all, as ANDES 2.0.0 reads these
+    /// constants (`ExcQuadSat`: B = 0 when `√(E1·SE1/(E2·SE2))` is 0): data sets write
+    /// `0 0 1 1` or `0 0 0 0` for "none". (Read literally, the quadratic through (0, 0) and
+    /// (1, 1) is SE(EFD) = EFD, which would need VR0 = EFD0·(1 + EFD0) ≈ 5.5 at Kundur's
+    /// two-area operating point, beyond its VRMAX of 5.2: that reading cannot be meant.)
+    pub fn exciter_quadratic(e1: f64, se1: f64, e2: f64, se2: f64) -> Result<Self, ControlError> {
+        if [e1, se1, e2, se2].iter().any(|v| !v.is_finite()) {
+            return Err(ControlError::BadParameter {
+                block: "saturation",
+                name: "E1, SE(E1), E2, SE(E2)",
+                value: f64::NAN,
+                why: "must be finite",
+            });
+        }
+        if e1 * se1 == 0.0 || e2 * se2 == 0.0 {
+            return Ok(Self::None);
+        }
+        let (lo, hi) = if e1 < e2 {
+            ((e1, se1), (e2, se2))
+        } else {
+            ((e2, se2), (e1, se1))
+        };
+        Self::quadratic(lo.0, lo.1, hi.0, hi.1)
+    }
+
     fn check_points(x1: f64, s1: f64, x2: f64, s2: f64) -> Result<(), ControlError> {
         let ok = [x1, s1, x2, s2].iter().all(|v| v.is_finite() && *v > 0.0) && x1 != x2 && s1 != s2;
         let increasing = (x2 - x1) * (s2 - s1) > 0.0;
