@@ -137,6 +137,63 @@ pub struct Scrx {
     pub rc_over_rfd_pu: Option<f64>,
 }
 
+/// PSS/E EXDC2, the IEEE 1992 type DC2A field-controlled DC commutator exciter (IEEE Std
+/// 421.5-2005 §5.2): keys are the DYR record's constants in its order, except PSS/E's unused
+/// `Switch`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Exdc2 {
+    /// Voltage transducer time constant TR (0 bypasses it).
+    pub tr_s: f64,
+    /// Regulator gain KA.
+    pub ka_pu: f64,
+    /// Regulator time constant TA (0: a pure limited gain).
+    pub ta_s: f64,
+    /// Lead–lag lag time constant TB (0 with TC = 0 bypasses the lead–lag).
+    pub tb_s: f64,
+    /// Lead–lag lead time constant TC.
+    pub tc_s: f64,
+    /// Regulator upper limit VRMAX (multiplied by the terminal voltage).
+    pub vr_max_pu: f64,
+    /// Regulator lower limit VRMIN (multiplied by the terminal voltage).
+    pub vr_min_pu: f64,
+    /// Exciter constant KE; 0 means computed at initialization so that VR starts at 0.
+    pub ke_pu: f64,
+    /// Exciter time constant TE.
+    pub te_s: f64,
+    /// Rate feedback gain KF.
+    pub kf_pu: f64,
+    /// Rate feedback time constant TF1.
+    pub tf1_s: f64,
+    /// Field voltage of the first saturation point E1.
+    pub e1_pu: f64,
+    /// Saturation SE(E1).
+    pub se_e1_pu: f64,
+    /// Field voltage of the second saturation point E2.
+    pub e2_pu: f64,
+    /// Saturation SE(E2).
+    pub se_e2_pu: f64,
+}
+
+/// PSS/E SEXS simplified excitation system: `(1 + s·TA)/(1 + s·TB)`, then `K/(1 + s·TE)`
+/// limited to `[EMIN, EMAX]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Sexs {
+    /// Lead time constant TA (PSS/E's TA/TB ratio is `ta_s / tb_s`).
+    pub ta_s: f64,
+    /// Lag time constant TB.
+    pub tb_s: f64,
+    /// Gain K.
+    pub k_pu: f64,
+    /// Exciter time constant TE (0: a pure limited gain).
+    pub te_s: f64,
+    /// Output lower limit EMIN.
+    pub e_min_pu: f64,
+    /// Output upper limit EMAX.
+    pub e_max_pu: f64,
+}
+
 /// An excitation system.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
@@ -145,6 +202,10 @@ pub enum Exciter {
     Ac1a(Ac1a),
     /// Static exciter SCRX.
     Scrx(Scrx),
+    /// PSS/E EXDC2 (IEEE DC2A).
+    Exdc2(Exdc2),
+    /// PSS/E SEXS.
+    Sexs(Sexs),
 }
 
 /// Non-elastic-water-column hydro turbine (PSCAD "hydro turbine", Kundur §9.1) driven by a
@@ -195,12 +256,34 @@ pub struct Hydro {
     pub gate_close_rate_pu_s: f64,
 }
 
+/// PSS/E TGOV1 steam turbine–governor, per unit on the machine's `s_mva` as in PSS/E.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tgov1 {
+    /// Permanent droop R, pu speed per pu power.
+    pub r_pu: f64,
+    /// Valve time constant T1.
+    pub t1_s: f64,
+    /// Valve upper limit VMAX, pu power.
+    pub v_max_pu: f64,
+    /// Valve lower limit VMIN, pu power.
+    pub v_min_pu: f64,
+    /// Reheater lead time constant T2.
+    pub t2_s: f64,
+    /// Reheater lag time constant T3.
+    pub t3_s: f64,
+    /// Turbine damping Dt, pu power per pu speed.
+    pub dt_pu: f64,
+}
+
 /// A turbine–governor. A machine without one has constant mechanical power.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
 pub enum Governor {
     /// Hydro turbine with mechanical-hydraulic governor.
     Hydro(Hydro),
+    /// PSS/E TGOV1.
+    Tgov1(Tgov1),
 }
 
 /// A synchronous machine placed at a bus.

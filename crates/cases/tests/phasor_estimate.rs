@@ -493,7 +493,9 @@ fn mis_reduced_governors_start_inside_their_gate_limits() {
         let sol = solve(&case, &level.name, "base");
         for m in &case.machine {
             let Some(gov) = &m.governor else { continue };
-            let cases::Governor::Hydro(h) = &case.governor[gov];
+            let cases::Governor::Hydro(h) = &case.governor[gov] else {
+                panic!("mis-reduced's governors are hydro governors");
+            };
             let data = case.machine_data_of(m).unwrap();
             let (s, _) = machine_state(&case, &sol, &m.name);
             let i_pu = s.abs() / sol.v[sol.bus(&m.bus)].abs() * s_base / data.s_mva;

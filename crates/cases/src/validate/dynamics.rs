@@ -3,7 +3,10 @@
 use super::{Check, bus_exists, fail, non_negative, positive, same_rating};
 use crate::error::quoted_list;
 use crate::source_map::key_path;
-use crate::{BusType, Case, Machine, MachineData, MachineModel, Neutral};
+use crate::{
+    BusType, Case, Exciter, Exdc2, Governor, Hydro, Machine, MachineData, MachineModel, Neutral,
+    Sexs, Tgov1,
+};
 
 /// Each `[machine_data]` set: values in range, q-axis circuits that match `q_dampers`, and
 /// reactances and time constants in the order the standard-parameter conversion needs.
@@ -225,27 +228,157 @@ pub(super) fn generator_buses(case: &Case) -> Check {
     Ok(())
 }
 
-/// Each `[governor]` set: a gate range and opening/closing rates of the right signs.
+/// Each `[governor]` set: its values in range and its limits ordered.
 pub(super) fn governors(case: &Case) -> Check {
     for (name, gov) in &case.governor {
-        let crate::Governor::Hydro(h) = gov;
-        if h.gate_min_pu >= h.gate_max_pu {
-            return fail(
-                key_path!["governor", name, "gate_min_pu"],
-                format!(
-                    "[governor.{name}]: gate_min_pu {} must be below gate_max_pu {}",
-                    h.gate_min_pu, h.gate_max_pu
-                ),
-            );
-        }
-        if h.gate_open_rate_pu_s <= 0.0 || h.gate_close_rate_pu_s >= 0.0 {
-            return fail(
-                key_path!["governor", name, "gate_open_rate_pu_s"],
-                format!(
-                    "[governor.{name}]: gate_open_rate_pu_s must be positive and gate_close_rate_pu_s negative"
-                ),
-            );
+        match gov {
+            Governor::Hydro(h) => hydro(name, h)?,
+            Governor::Tgov1(t) => tgov1(name, t)?,
         }
     }
     Ok(())
+}
+
+/// A gate range and opening/closing rates of the right signs.
+fn hydro(name: &str, h: &Hydro) -> Check {
+    if h.gate_min_pu >= h.gate_max_pu {
+        return fail(
+            key_path!["governor", name, "gate_min_pu"],
+            format!(
+                "[governor.{name}]: gate_min_pu {} must be below gate_max_pu {}",
+                h.gate_min_pu, h.gate_max_pu
+            ),
+        );
+    }
+    if h.gate_open_rate_pu_s <= 0.0 || h.gate_close_rate_pu_s >= 0.0 {
+        return fail(
+            key_path!["governor", name, "gate_open_rate_pu_s"],
+            format!(
+                "[governor.{name}]: gate_open_rate_pu_s must be positive and gate_close_rate_pu_s negative"
+            ),
+        );
+    }
+    Ok(())
+}
+
+/// TGOV1: droop and the valve and reheater lags positive (PSS/E lets none of them be 0),
+/// the lead and damping not negative, the valve range ordered.
+fn tgov1(name: &str, t: &Tgov1) -> Check {
+    let set = Set::new("governor", name);
+    set.positive(&[("r_pu", t.r_pu), ("t1_s", t.t1_s), ("t3_s", t.t3_s)])?;
+    set.non_negative(&[("t2_s", t.t2_s), ("dt_pu", t.dt_pu)])?;
+    set.ordered(("v_min_pu", t.v_min_pu), ("v_max_pu", t.v_max_pu))
+}
+
+/// Each `[exciter]` set of the PSS/E kinds: values in range, limits ordered, saturation
+/// points usable. (AC1A and SCRX are checked when emt-core builds them.)
+pub(super) fn exciters(case: &Case) -> Check {
+    for (name, ex) in &case.exciter {
+        match ex {
+            Exciter::Exdc2(x) => exdc2(name, x)?,
+            Exciter::Sexs(x) => sexs(name, x)?,
+            Exciter::Ac1a(_) | Exciter::Scrx(_) => {}
+        }
+    }
+    Ok(())
+}
+
+/// EXDC2: KA, TE, TF1 positive; TR, TA, TB, TC, KF not negative (TR = 0, TA = 0 and
+/// TB = TC = 0 bypass their blocks); a lead needs its lag; VRMIN < VRMAX; the saturation
+/// points not negative and, when both are given (E·SE ≠ 0), SE increasing with E.
+fn exdc2(name: &str, x: &Exdc2) -> Check {
+    let set = Set::new("exciter", name);
+    set.positive(&[("ka_pu", x.ka_pu), ("te_s", x.te_s), ("tf1_s", x.tf1_s)])?;
+    set.non_negative(&[
+        ("tr_s", x.tr_s),
+        ("ta_s", x.ta_s),
+        ("tb_s", x.tb_s),
+        ("tc_s", x.tc_s),
+        ("kf_pu", x.kf_pu),
+        ("e1_pu", x.e1_pu),
+        ("se_e1_pu", x.se_e1_pu),
+        ("e2_pu", x.e2_pu),
+        ("se_e2_pu", x.se_e2_pu),
+    ])?;
+    if !x.ke_pu.is_finite() {
+        return set.fail("ke_pu", format!("ke_pu must be a number, got {}", x.ke_pu));
+    }
+    if x.tb_s == 0.0 && x.tc_s > 0.0 {
+        return set.fail(
+            "tc_s",
+            format!(
+                "tc_s = {} needs tb_s > 0 (a lead without a lag); tb_s = tc_s = 0 bypasses the lead-lag",
+                x.tc_s
+            ),
+        );
+    }
+    set.ordered(("vr_min_pu", x.vr_min_pu), ("vr_max_pu", x.vr_max_pu))?;
+    let given = x.e1_pu * x.se_e1_pu != 0.0 && x.e2_pu * x.se_e2_pu != 0.0;
+    if given && (x.e2_pu - x.e1_pu) * (x.se_e2_pu - x.se_e1_pu) <= 0.0 {
+        return set.fail(
+            "se_e2_pu",
+            format!(
+                "the saturation points (e1_pu {}, se_e1_pu {}) and (e2_pu {}, se_e2_pu {}) \
+                 must be distinct with SE increasing with E",
+                x.e1_pu, x.se_e1_pu, x.e2_pu, x.se_e2_pu
+            ),
+        );
+    }
+    Ok(())
+}
+
+/// SEXS: TB and K positive, TA and TE not negative (TE = 0: no exciter lag), EMIN < EMAX.
+fn sexs(name: &str, x: &Sexs) -> Check {
+    let set = Set::new("exciter", name);
+    set.positive(&[("tb_s", x.tb_s), ("k_pu", x.k_pu)])?;
+    set.non_negative(&[("ta_s", x.ta_s), ("te_s", x.te_s)])?;
+    set.ordered(("e_min_pu", x.e_min_pu), ("e_max_pu", x.e_max_pu))
+}
+
+/// A named parameter set (`[exciter.NAME]`, `[governor.NAME]`) whose keys are checked.
+struct Set<'a> {
+    table: &'static str,
+    name: &'a str,
+}
+
+impl<'a> Set<'a> {
+    fn new(table: &'static str, name: &'a str) -> Self {
+        Self { table, name }
+    }
+
+    fn who(&self, key: &str) -> String {
+        format!("[{}.{}] {key}", self.table, self.name)
+    }
+
+    fn fail(&self, key: &str, message: String) -> Check {
+        fail(
+            key_path![self.table, self.name, key],
+            format!("[{}.{}]: {message}", self.table, self.name),
+        )
+    }
+
+    fn positive(&self, values: &[(&str, f64)]) -> Check {
+        for &(key, v) in values {
+            positive(v, key_path![self.table, self.name, key], &self.who(key))?;
+        }
+        Ok(())
+    }
+
+    fn non_negative(&self, values: &[(&str, f64)]) -> Check {
+        for &(key, v) in values {
+            non_negative(v, key_path![self.table, self.name, key], &self.who(key))?;
+        }
+        Ok(())
+    }
+
+    /// `lo` strictly below `hi`, both finite.
+    fn ordered(&self, lo: (&str, f64), hi: (&str, f64)) -> Check {
+        if lo.1.is_finite() && hi.1.is_finite() && lo.1 < hi.1 {
+            return Ok(());
+        }
+        self.fail(
+            lo.0,
+            format!("{} {} must be below {} {}", lo.0, lo.1, hi.0, hi.1),
+        )
+    }
 }

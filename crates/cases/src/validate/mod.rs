@@ -34,6 +34,7 @@ pub(crate) fn validate(case: &Case) -> Check {
     dynamics::machine_data(case)?;
     dynamics::machines(case)?;
     dynamics::generator_buses(case)?;
+    dynamics::exciters(case)?;
     dynamics::governors(case)?;
     scenario::levels(case)?;
     scenario::topologies(case)?;

@@ -9,7 +9,8 @@ use cases::{Case, Exciter, Governor, Plan};
 use emt_core::control::exciter::ExciterParams;
 use emt_core::control::governor::GovernorParams;
 use emt_core::control::{
-    Ac1aParams, HydroTurbineParams, MechHydraulicParams, SaturationCurve, ScrxParams,
+    Ac1aParams, Exdc2Params, HydroTurbineParams, MechHydraulicParams, SaturationCurve, ScrxParams,
+    SexsParams, Tgov1Params,
 };
 use emt_core::loadflow::LoadFlowSolution;
 use emt_core::machine::{
@@ -269,86 +270,143 @@ fn machine_data(d: &cases::MachineData, x0_pu: Option<f64>) -> MachineData {
 
 /// The exciter and governor of `m` in emt-core's terms (constant where the case names none).
 fn controls(case: &Case, m: &cases::Machine) -> Result<MachineControls, StudyError> {
+    Ok(MachineControls {
+        exciter: exciter(case, m)?,
+        governor: governor(case, m)?,
+    })
+}
+
+/// The exciter of `m` in emt-core's terms (constant field voltage where the case names none).
+fn exciter(case: &Case, m: &cases::Machine) -> Result<ExciterParams, StudyError> {
     let bad = |p: String| unsupported(case, &m.name, p);
-    let exciter = match m.exciter.as_deref().map(|n| (n, case.exciter.get(n))) {
-        None => ExciterParams::Constant,
-        Some((n, None)) => return Err(bad(format!("exciter set '{n}' is not defined"))),
-        Some((_, Some(Exciter::Ac1a(a)))) => ExciterParams::Ac1a(Ac1aParams {
-            tr_s: a.tr_s.unwrap_or(0.0),
-            tc_s: a.tc_s,
-            tb_s: a.tb_s,
-            ka: a.ka_pu,
-            ta_s: a.ta_s,
-            vamax: a.va_max_pu,
-            vamin: a.va_min_pu,
-            vrmax: a.vr_max_pu,
-            vrmin: a.vr_min_pu,
-            te_s: a.te_s,
-            ke: a.ke_pu,
-            kf: a.kf_pu,
-            tf_s: a.tf_s,
-            kc: a.kc_pu,
-            kd: a.kd_pu,
-            // PSCAD's AC1A uses the exponential curve through the two points (as emt-core's
-            // Table 4.2 preset does).
-            saturation: SaturationCurve::exponential(a.ve1_pu, a.se_ve1_pu, a.ve2_pu, a.se_ve2_pu)
+    Ok(
+        match m.exciter.as_deref().map(|n| (n, case.exciter.get(n))) {
+            None => ExciterParams::Constant,
+            Some((n, None)) => return Err(bad(format!("exciter set '{n}' is not defined"))),
+            Some((_, Some(Exciter::Ac1a(a)))) => ExciterParams::Ac1a(Ac1aParams {
+                tr_s: a.tr_s.unwrap_or(0.0),
+                tc_s: a.tc_s,
+                tb_s: a.tb_s,
+                ka: a.ka_pu,
+                ta_s: a.ta_s,
+                vamax: a.va_max_pu,
+                vamin: a.va_min_pu,
+                vrmax: a.vr_max_pu,
+                vrmin: a.vr_min_pu,
+                te_s: a.te_s,
+                ke: a.ke_pu,
+                kf: a.kf_pu,
+                tf_s: a.tf_s,
+                kc: a.kc_pu,
+                kd: a.kd_pu,
+                // PSCAD's AC1A uses the exponential curve through the two points (as emt-core's
+                // Table 4.2 preset does).
+                saturation: SaturationCurve::exponential(
+                    a.ve1_pu,
+                    a.se_ve1_pu,
+                    a.ve2_pu,
+                    a.se_ve2_pu,
+                )
                 .map_err(|e| bad(format!("AC1A saturation: {e}")))?,
-        }),
-        // The feed (bus or solid) comes from the case file, not from emt-core's preset.
-        Some((_, Some(Exciter::Scrx(s)))) => ExciterParams::Scrx(ScrxParams {
-            ta_over_tb: s.ta_s / s.tb_s,
-            tb_s: s.tb_s,
-            k: s.k_pu,
-            te_s: s.te_s,
-            emin: s.e_min_pu,
-            emax: s.e_max_pu,
-            bus_fed: s.bus_fed,
-            rc_over_rfd: s.rc_over_rfd_pu.unwrap_or(0.0),
-        }),
-    };
-    let governor = match m.governor.as_deref().map(|n| (n, case.governor.get(n))) {
-        None => GovernorParams::Constant,
-        Some((n, None)) => return Err(bad(format!("governor set '{n}' is not defined"))),
-        Some((n, Some(Governor::Hydro(h)))) => {
-            let data = case
-                .machine_data_of(m)
-                .ok_or_else(|| bad("machine data set not defined".into()))?;
-            // A turbine rated P_t on a machine of base S: its power in machine per unit is
-            // (P_t/S)·(At·h·(q − q_NL) − D·g·Δω), so At and D scale by P_t/S.
-            let rating = h.p_rated_mw.map_or(1.0, |p| p / data.s_mva);
-            if !(rating.is_finite() && rating > 0.0) {
-                return Err(bad(format!("governor '{n}': turbine rating must be > 0")));
+            }),
+            // The feed (bus or solid) comes from the case file, not from emt-core's preset.
+            Some((_, Some(Exciter::Scrx(s)))) => ExciterParams::Scrx(ScrxParams {
+                ta_over_tb: s.ta_s / s.tb_s,
+                tb_s: s.tb_s,
+                k: s.k_pu,
+                te_s: s.te_s,
+                emin: s.e_min_pu,
+                emax: s.e_max_pu,
+                bus_fed: s.bus_fed,
+                rc_over_rfd: s.rc_over_rfd_pu.unwrap_or(0.0),
+            }),
+            Some((_, Some(Exciter::Exdc2(x)))) => ExciterParams::Exdc2(Exdc2Params {
+                tr_s: x.tr_s,
+                ka: x.ka_pu,
+                ta_s: x.ta_s,
+                tb_s: x.tb_s,
+                tc_s: x.tc_s,
+                vrmax: x.vr_max_pu,
+                vrmin: x.vr_min_pu,
+                ke: x.ke_pu,
+                te_s: x.te_s,
+                kf: x.kf_pu,
+                tf1_s: x.tf1_s,
+                // PSS/E's quadratic form; a point with E·SE = 0 means none (ANDES's reading).
+                saturation: SaturationCurve::exciter_quadratic(
+                    x.e1_pu, x.se_e1_pu, x.e2_pu, x.se_e2_pu,
+                )
+                .map_err(|e| bad(format!("EXDC2 saturation: {e}")))?,
+            }),
+            Some((_, Some(Exciter::Sexs(x)))) => ExciterParams::Sexs(SexsParams {
+                ta_over_tb: x.ta_s / x.tb_s,
+                tb_s: x.tb_s,
+                k: x.k_pu,
+                te_s: x.te_s,
+                emin: x.e_min_pu,
+                emax: x.e_max_pu,
+            }),
+        },
+    )
+}
+
+/// The turbine–governor of `m` in emt-core's terms (constant Pm where the case names none).
+fn governor(case: &Case, m: &cases::Machine) -> Result<GovernorParams, StudyError> {
+    let bad = |p: String| unsupported(case, &m.name, p);
+    Ok(
+        match m.governor.as_deref().map(|n| (n, case.governor.get(n))) {
+            None => GovernorParams::Constant,
+            Some((n, None)) => return Err(bad(format!("governor set '{n}' is not defined"))),
+            Some((n, Some(Governor::Hydro(h)))) => {
+                let data = case
+                    .machine_data_of(m)
+                    .ok_or_else(|| bad("machine data set not defined".into()))?;
+                // A turbine rated P_t on a machine of base S: its power in machine per unit is
+                // (P_t/S)·(At·h·(q − q_NL) − D·g·Δω), so At and D scale by P_t/S.
+                let rating = h.p_rated_mw.map_or(1.0, |p| p / data.s_mva);
+                if !(rating.is_finite() && rating > 0.0) {
+                    return Err(bad(format!("governor '{n}': turbine rating must be > 0")));
+                }
+                // PSCAD's turbine gain from the rated point: At = 1/(h_r·(q_r − q_NL)),
+                // q_r = g_r·√h_r (emt-core's Tables 5.3–5.4 preset uses the same definition).
+                let q_r = h.gate_rated_pu * h.head_rated_pu.sqrt();
+                GovernorParams::MechHydraulic(
+                    MechHydraulicParams {
+                        dead_band_pu: h.dead_band_pu,
+                        rp: h.rp_pu,
+                        rt: h.rt_pu,
+                        tr_s: h.tr_s,
+                        tp_s: h.tp_s,
+                        q_servo: h.servo_gain_pu,
+                        tg_s: h.tg_s,
+                        gmax: h.gate_max_pu,
+                        gmin: h.gate_min_pu,
+                        rate_open_pu_s: h.gate_open_rate_pu_s,
+                        // The case gives the closing rate as negative; emt-core takes its magnitude.
+                        rate_close_pu_s: h.gate_close_rate_pu_s.abs(),
+                    },
+                    HydroTurbineParams {
+                        tw_s: h.tw_s,
+                        fp: h.head_loss_pu,
+                        d_turb: h.damping_pu * rating,
+                        q_nl: h.flow_no_load_pu,
+                        at: rating / (h.head_rated_pu * (q_r - h.flow_no_load_pu)),
+                        h0: h.head_initial_pu,
+                    },
+                )
             }
-            // PSCAD's turbine gain from the rated point: At = 1/(h_r·(q_r − q_NL)),
-            // q_r = g_r·√h_r (emt-core's Tables 5.3–5.4 preset uses the same definition).
-            let q_r = h.gate_rated_pu * h.head_rated_pu.sqrt();
-            GovernorParams::MechHydraulic(
-                MechHydraulicParams {
-                    dead_band_pu: h.dead_band_pu,
-                    rp: h.rp_pu,
-                    rt: h.rt_pu,
-                    tr_s: h.tr_s,
-                    tp_s: h.tp_s,
-                    q_servo: h.servo_gain_pu,
-                    tg_s: h.tg_s,
-                    gmax: h.gate_max_pu,
-                    gmin: h.gate_min_pu,
-                    rate_open_pu_s: h.gate_open_rate_pu_s,
-                    // The case gives the closing rate as negative; emt-core takes its magnitude.
-                    rate_close_pu_s: h.gate_close_rate_pu_s.abs(),
-                },
-                HydroTurbineParams {
-                    tw_s: h.tw_s,
-                    fp: h.head_loss_pu,
-                    d_turb: h.damping_pu * rating,
-                    q_nl: h.flow_no_load_pu,
-                    at: rating / (h.head_rated_pu * (q_r - h.flow_no_load_pu)),
-                    h0: h.head_initial_pu,
-                },
-            )
-        }
-    };
-    Ok(MachineControls { exciter, governor })
+            // Per unit on the machine base in both the case and emt-core, as in PSS/E.
+            Some((_, Some(Governor::Tgov1(t)))) => GovernorParams::Tgov1(Tgov1Params {
+                r: t.r_pu,
+                t1_s: t.t1_s,
+                vmax: t.v_max_pu,
+                vmin: t.v_min_pu,
+                t2_s: t.t2_s,
+                t3_s: t.t3_s,
+                dt: t.dt_pu,
+            }),
+        },
+    )
 }
 
 /// The simulation options of a run of `plan`: its step, the case's frequency, every step

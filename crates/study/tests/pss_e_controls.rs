@@ -1,0 +1,99 @@
+//! The PSS/E controls from a case file: kundur-omib (the built-in SMIB case the AC1A tests
+//! use) with its AC1A replaced by an EXDC2 or a SEXS and a TGOV1 added, built by the study
+//! from the case and run without a disturbance, stays in steady state. Reference: the
+//! load-flow operating point itself (EFD0 and Pm0 are back-computed from it; a flat run is
+//! the check that every control state agrees with it). Data: the EXDC2 and TGOV1 records of
+//! ANDES 2.0.0's `kundur/kundur_full.dyr`.
+
+use study::{RunOptions, Scenario};
+
+const EXDC2: &str = "[exciter.ac1a-kundur]
+kind = \"exdc2\"
+tr_s = 0.02
+ka_pu = 20.0
+ta_s = 0.02
+tb_s = 1.0
+tc_s = 1.0
+vr_max_pu = 5.2
+vr_min_pu = -4.16
+ke_pu = 1.0
+te_s = 0.83
+kf_pu = 0.0754
+tf1_s = 1.246
+e1_pu = 0.0
+se_e1_pu = 0.0
+e2_pu = 1.0
+se_e2_pu = 1.0
+";
+
+const SEXS: &str = "[exciter.ac1a-kundur]
+kind = \"sexs\"
+ta_s = 1.0
+tb_s = 10.0
+k_pu = 100.0
+te_s = 0.05
+e_min_pu = 0.0
+e_max_pu = 4.0
+";
+
+const TGOV1: &str = "
+[governor.steam]
+kind = \"tgov1\"
+r_pu = 0.05
+t1_s = 0.49
+v_max_pu = 33.0
+v_min_pu = 0.4
+t2_s = 2.1
+t3_s = 7.0
+dt_pu = 0.0
+";
+
+/// kundur-omib with `exciter` in place of its AC1A table and the TGOV1 on its machine.
+fn kundur_with(exciter: &str) -> cases::Case {
+    let text = cases::builtin::source("kundur-omib").expect("built-in case");
+    let start = text.find("[exciter.ac1a-kundur]").expect("the AC1A table");
+    let end = start + text[start..].find("\n\n").expect("its end");
+    let mut out = format!("{}{exciter}{TGOV1}{}", &text[..start], &text[end + 1..]);
+    out = out.replacen(
+        "exciter = \"ac1a-kundur\"\n",
+        "exciter = \"ac1a-kundur\"\ngovernor = \"steam\"\n",
+        1,
+    );
+    cases::Case::parse(&out, "kundur-pss-e").expect("parses")
+}
+
+/// Drift over the 1.5 s run: δ < 0.01° and |ω − 1| < 1e-6 pu (the limits of the thesis
+/// cases' steady-start tests), EFD and Pm < 1e-6 pu (the initialization is exact up to
+/// round-off, ~1e-15; a VREF off by 1e-5 would move EFD by KA·1e-5 = 2e-4).
+fn assert_steady(case: &cases::Case) {
+    let scenario = Scenario {
+        fault: None,
+        ..Scenario::defaults(case)
+    };
+    let out = study::simulate(case, &scenario, &RunOptions::default()).expect("runs");
+    assert!(out.summary.stable);
+    let drift = |x: &[f64]| x.iter().map(|v| (v - x[0]).abs()).fold(0.0, f64::max);
+    let t = &out.truth;
+    for (k, m) in t.machines.iter().enumerate() {
+        let (dd, dw) = (drift(&t.delta_rad[k]).to_degrees(), drift(&t.omega_pu[k]));
+        let (de, dp) = (drift(&t.efd_pu[k]), drift(&t.pm_pu[k]));
+        println!(
+            "{m}: δ {dd:.2e}°, ω {dw:.2e}, EFD {de:.2e}, Pm {dp:.2e} (EFD0 {:.4}, Pm0 {:.4})",
+            t.efd_pu[k][0], t.pm_pu[k][0]
+        );
+        assert!(dd < 0.01, "{m}: δ drifted {dd}°");
+        assert!(dw < 1e-6, "{m}: ω drifted {dw}");
+        assert!(de < 1e-6, "{m}: EFD drifted {de}");
+        assert!(dp < 1e-6, "{m}: Pm drifted {dp}");
+    }
+}
+
+#[test]
+fn kundur_omib_with_exdc2_and_tgov1_from_the_case_stays_in_steady_state() {
+    assert_steady(&kundur_with(EXDC2));
+}
+
+#[test]
+fn kundur_omib_with_sexs_and_tgov1_from_the_case_stays_in_steady_state() {
+    assert_steady(&kundur_with(SEXS));
+}
