@@ -1,11 +1,11 @@
-//! PSS/E EXDC2 (IEEE DC2A), SEXS and TGOV1: linear parts against closed forms and an
+//! PSS/E EXDC2 (IEEE DC2A), SEXS, TGOV1 and IEEEG1: linear parts against closed forms and an
 //! independent integration of the block diagram, limits where they must act, and the
 //! steady state. References: IEEE Std 421.5-2005 §5.2 (DC2A: regulator limits ∝ VT,
 //! TE·dEFD/dt = VR − (KE + SE)·EFD), the PSS/E Model Library block diagrams of EXDC2, SEXS
-//! and TGOV1; data from ANDES 2.0.0's `kundur/kundur_full.dyr` where named.
+//! TGOV1 and IEEEG1 (IEEE Committee Report 1973, single shaft); data from ANDES 2.0.0's `kundur/kundur_full.dyr` where named.
 
 use emt_core::control::{
-    Exdc2, Exdc2Params, SaturationCurve, Sexs, SexsParams, Tgov1, Tgov1Params,
+    Exdc2, Exdc2Params, Ieeeg1, Ieeeg1Params, SaturationCurve, Sexs, SexsParams, Tgov1, Tgov1Params,
 };
 
 const H: f64 = 50e-6;
@@ -307,4 +307,85 @@ fn sexs_output_is_limited_and_te_zero_is_a_pure_gain() {
     assert_eq!(x.step(1.0), p.emax);
     let mut y = Sexs::new(p, H).unwrap();
     assert!(y.init(4.5, 1.0).is_err());
+}
+
+/// Step response of `Π 1/(1 + s·Tᵢ)` for distinct `Tᵢ` (residues):
+/// `1 − Σᵢ Tᵢⁿ⁻¹/Πⱼ≠ᵢ(Tᵢ − Tⱼ) · e^(−t/Tᵢ)`.
+fn lags(ts: &[f64], t: f64) -> f64 {
+    let n = ts.len() as i32;
+    let mut y = 1.0;
+    for (i, &ti) in ts.iter().enumerate() {
+        let den: f64 = ts
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| j != i)
+            .map(|(_, &tj)| ti - tj)
+            .product();
+        y -= ti.powi(n - 1) / den * (-t / ti).exp();
+    }
+    y
+}
+
+/// IEEEG1 data of the usual magnitudes (reheat unit; illustrative): K = 20, T3 = 0.1 s,
+/// Uo = 0.5, Uc = −1 pu/s, T4 = 0.3 s, T5 = 7 s, T6 = 0.6 s, T7 = 0.4 s, HP 0.3 in the first
+/// stage and LP 0.7 in the second; speed lead–lag bypassed.
+fn ieeeg1_params() -> Ieeeg1Params {
+    Ieeeg1Params {
+        k: 20.0,
+        t1_s: 0.0,
+        t2_s: 0.0,
+        t3_s: 0.1,
+        uo: 0.5,
+        uc: -1.0,
+        pmax: 1.0,
+        pmin: 0.0,
+        t_stage_s: [0.3, 7.0, 0.6, 0.4],
+        k_hp: [0.3, 0.0, 0.0, 0.0],
+        k_lp: [0.0, 0.7, 0.0, 0.0],
+    }
+}
+
+#[test]
+fn ieeeg1_speed_step_matches_the_closed_form() {
+    // Limits inactive: ΔGV/Δω = −K/(1 + sT3), ΔPm = ΔGV·[K1/(1 + sT4) + K4/((1 + sT4)(1 + sT5))].
+    // Reference: the residue step responses of those lag chains, at t − h/2.
+    let p = ieeeg1_params();
+    let mut g = Ieeeg1::new(p.clone(), H).unwrap();
+    g.init(0.6).unwrap();
+    let dw = -1e-3;
+    let [t3, t4, t5] = [p.t3_s, p.t_stage_s[0], p.t_stage_s[1]];
+    let mut worst = 0.0_f64;
+    for k in 1..=600_000 {
+        let t = k as f64 * H - H / 2.0;
+        let pm = g.step(dw) - 0.6;
+        let r = -p.k * dw * (0.3 * lags(&[t3, t4], t) + 0.7 * lags(&[t3, t4, t5], t));
+        worst = worst.max((pm - r).abs());
+    }
+    let swing = p.k * dw.abs();
+    assert!(worst < 1e-5 * swing, "worst {worst:e} of {swing:e}");
+}
+
+#[test]
+fn ieeeg1_valve_obeys_its_rate_and_position_limits() {
+    // A 5 % speed drop asks for GV = 0.6 + 20·0.05 = 1.6: the valve must open at exactly Uo
+    // (0.5 pu/s) and stop at PMAX; a rise then closes it at exactly Uc. Reference: the limits.
+    let p = ieeeg1_params();
+    let mut g = Ieeeg1::new(p.clone(), H).unwrap();
+    g.init(0.6).unwrap();
+    let mut prev = g.valve_pu();
+    let (mut max_rate, mut min_rate) = (0.0_f64, 0.0_f64);
+    for k in 0..(4.0 / H) as usize {
+        g.step(if k < (2.0 / H) as usize { -0.05 } else { 0.05 });
+        let rate = (g.valve_pu() - prev) / H;
+        (max_rate, min_rate) = (max_rate.max(rate), min_rate.min(rate));
+        prev = g.valve_pu();
+        assert!((p.pmin..=p.pmax).contains(&g.valve_pu()));
+        if k == (2.0 / H) as usize - 1 {
+            assert_eq!(g.valve_pu(), p.pmax, "open after 2 s at 0.5 pu/s from 0.6");
+        }
+    }
+    assert!((max_rate - p.uo).abs() < 1e-9, "{max_rate}");
+    assert!((min_rate - p.uc).abs() < 1e-9, "{min_rate}");
+    let mut h = Ieeeg1::new(p, H).unwrap();
+    assert!(h.init(1.2).is_err());
 }

@@ -7,8 +7,8 @@
 use emt_core::control::exciter::ExciterParams;
 use emt_core::control::governor::GovernorParams;
 use emt_core::control::{
-    Ac1aParams, Exdc2Params, HydroTurbineParams, MechHydraulicParams, SaturationCurve, ScrxParams,
-    SexsParams, Tgov1Params,
+    Ac1aParams, Exdc2Params, HydroTurbineParams, Ieeeg1Params, MechHydraulicParams,
+    SaturationCurve, ScrxParams, SexsParams, Tgov1Params,
 };
 use emt_core::device::NortonDevice;
 use emt_core::machine::{
@@ -206,6 +206,29 @@ fn machine_with_sexs_stays_at_its_phasor_operating_point() {
         governor: GovernorParams::Tgov1(Tgov1Params::kundur_two_area()),
     };
     check_pss_e("Table 4.1 + SEXS + TGOV1", &controls, KUNDUR_G1_OP);
+}
+
+#[test]
+fn machine_with_ieeeg1_stays_at_its_phasor_operating_point() {
+    // Illustrative reheat-unit data, all four stages and both shafts' fractions in use
+    // (ΣK = 1), the speed lead–lag acting.
+    let controls = MachineControls {
+        exciter: ExciterParams::Exdc2(Exdc2Params::kundur_two_area().unwrap()),
+        governor: GovernorParams::Ieeeg1(Ieeeg1Params {
+            k: 20.0,
+            t1_s: 0.5,
+            t2_s: 0.1,
+            t3_s: 0.1,
+            uo: 0.5,
+            uc: -1.0,
+            pmax: 1.0,
+            pmin: 0.0,
+            t_stage_s: [0.3, 7.0, 0.6, 0.4],
+            k_hp: [0.2, 0.1, 0.1, 0.0],
+            k_lp: [0.0, 0.3, 0.2, 0.1],
+        }),
+    };
+    check_pss_e("Table 4.1 + EXDC2 + IEEEG1", &controls, KUNDUR_G1_OP);
 }
 
 #[test]

@@ -6,6 +6,7 @@
 //! in pu of the machine base (the machine divides by speed to get torque).
 
 use super::blocks::{DeadBand, Lag, LimitKind, Washout};
+use super::ieeeg1::{Ieeeg1, Ieeeg1Params};
 use super::tgov1::{Tgov1, Tgov1Params};
 use super::{ControlError, check_limits, check_nonneg, check_positive, check_within};
 
@@ -478,6 +479,8 @@ pub enum GovernorParams {
     Hygov(HygovParams),
     /// PSS/E TGOV1 steam turbine–governor.
     Tgov1(Tgov1Params),
+    /// PSS/E IEEEG1 steam turbine–governor, single shaft.
+    Ieeeg1(Ieeeg1Params),
 }
 
 /// The turbine–governor a machine owns.
@@ -494,6 +497,8 @@ pub enum Governor {
     Hygov(Box<Hygov>),
     /// PSS/E TGOV1.
     Tgov1(Box<Tgov1>),
+    /// PSS/E IEEEG1, single shaft.
+    Ieeeg1(Box<Ieeeg1>),
 }
 
 impl Governor {
@@ -506,6 +511,9 @@ impl Governor {
             )),
             GovernorParams::Hygov(p) => Governor::Hygov(Box::new(Hygov::new(p.clone(), step_s)?)),
             GovernorParams::Tgov1(p) => Governor::Tgov1(Box::new(Tgov1::new(p.clone(), step_s)?)),
+            GovernorParams::Ieeeg1(p) => {
+                Governor::Ieeeg1(Box::new(Ieeeg1::new(p.clone(), step_s)?))
+            }
         })
     }
 
@@ -519,6 +527,7 @@ impl Governor {
             Governor::MechHydraulic(g) => g.init(pm_pu),
             Governor::Hygov(g) => g.init(pm_pu),
             Governor::Tgov1(g) => g.init(pm_pu),
+            Governor::Ieeeg1(g) => g.init(pm_pu),
         }
     }
 
@@ -530,13 +539,14 @@ impl Governor {
             Governor::MechHydraulic(g) => g.step(d_omega_pu),
             Governor::Hygov(g) => g.step(d_omega_pu),
             Governor::Tgov1(g) => g.step(d_omega_pu),
+            Governor::Ieeeg1(g) => g.step(d_omega_pu),
         }
     }
 
     /// Gate position (pu), `None` without a hydro governor.
     pub fn gate_pu(&self) -> Option<f64> {
         match self {
-            Governor::Constant { .. } | Governor::Tgov1(_) => None,
+            Governor::Constant { .. } | Governor::Tgov1(_) | Governor::Ieeeg1(_) => None,
             Governor::MechHydraulic(g) => Some(g.gate_pu()),
             Governor::Hygov(g) => Some(g.gate_pu()),
         }

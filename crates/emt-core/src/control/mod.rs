@@ -12,6 +12,7 @@ mod blocks;
 pub mod exciter;
 mod exdc2;
 pub mod governor;
+mod ieeeg1;
 mod saturation;
 mod sexs;
 mod tgov1;
@@ -23,6 +24,7 @@ pub use governor::{
     Governor, GovernorParams, HydroTurbine, HydroTurbineParams, Hygov, HygovParams,
     MechHydraulicGovernor, MechHydraulicParams,
 };
+pub use ieeeg1::{Ieeeg1, Ieeeg1Params};
 pub use saturation::SaturationCurve;
 pub use sexs::{Sexs, SexsParams};
 pub use tgov1::{Tgov1, Tgov1Params};
