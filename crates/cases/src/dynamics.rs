@@ -276,6 +276,53 @@ pub struct Tgov1 {
     pub dt_pu: f64,
 }
 
+/// PSS/E IEEEG1 steam turbine–governor (IEEE 1973 committee report), single shaft: the
+/// high- and low-pressure fractions all drive this machine. Per unit on the machine's `s_mva`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ieeeg1 {
+    /// Governor gain K (1/droop).
+    pub k_pu: f64,
+    /// Speed lead–lag lag T1 (0 with T2 = 0 bypasses it).
+    pub t1_s: f64,
+    /// Speed lead–lag lead T2.
+    pub t2_s: f64,
+    /// Servo time constant T3.
+    pub t3_s: f64,
+    /// Maximum valve opening rate Uo (> 0).
+    pub uo_pu_s: f64,
+    /// Maximum valve closing rate Uc (< 0).
+    pub uc_pu_s: f64,
+    /// Valve upper limit PMAX.
+    pub p_max_pu: f64,
+    /// Valve lower limit PMIN.
+    pub p_min_pu: f64,
+    /// First stage time constant T4 (0: no lag).
+    pub t4_s: f64,
+    /// First stage high-pressure fraction K1.
+    pub k1_pu: f64,
+    /// First stage low-pressure fraction K2.
+    pub k2_pu: f64,
+    /// Second stage time constant T5.
+    pub t5_s: f64,
+    /// Second stage fractions K3 (HP), K4 (LP).
+    pub k3_pu: f64,
+    /// See `k3_pu`.
+    pub k4_pu: f64,
+    /// Third stage time constant T6.
+    pub t6_s: f64,
+    /// Third stage fractions K5 (HP), K6 (LP).
+    pub k5_pu: f64,
+    /// See `k5_pu`.
+    pub k6_pu: f64,
+    /// Fourth stage time constant T7.
+    pub t7_s: f64,
+    /// Fourth stage fractions K7 (HP), K8 (LP).
+    pub k7_pu: f64,
+    /// See `k7_pu`.
+    pub k8_pu: f64,
+}
+
 /// A turbine–governor. A machine without one has constant mechanical power.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase")]
@@ -284,6 +331,8 @@ pub enum Governor {
     Hydro(Hydro),
     /// PSS/E TGOV1.
     Tgov1(Tgov1),
+    /// PSS/E IEEEG1, single shaft.
+    Ieeeg1(Ieeeg1),
 }
 
 /// A synchronous machine placed at a bus.

@@ -35,8 +35,8 @@ use std::collections::BTreeMap;
 use serde::{Deserialize, Serialize};
 
 pub use dynamics::{
-    Ac1a, Exciter, Exdc2, Governor, Hydro, Machine, MachineData, MachineModel, Neutral, Saturation,
-    Scrx, Sexs, Tgov1,
+    Ac1a, Exciter, Exdc2, Governor, Hydro, Ieeeg1, Machine, MachineData, MachineModel, Neutral,
+    Saturation, Scrx, Sexs, Tgov1,
 };
 pub use error::CaseError;
 pub use network::{

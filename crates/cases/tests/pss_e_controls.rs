@@ -1,4 +1,4 @@
-//! The PSS/E control kinds `exdc2`, `sexs` (exciters) and `tgov1` (governor): they parse,
+//! The PSS/E control kinds `exdc2`, `sexs` (exciters), `tgov1` and `ieeeg1` (governors): they parse,
 //! write back to an equal case, and bad values get an error naming the set, the key and the
 //! line. Reference: the keys and ranges of docs/case-format.md, which follow the PSS/E Model
 //! Library's constants (EXDC2, SEXS, TGOV1) and the DYR values of ANDES 2.0.0's
@@ -58,6 +58,31 @@ v_min_pu = 0.4
 t2_s = 2.1
 t3_s = 7.0
 dt_pu = 0.0
+";
+
+const IEEEG1: &str = "
+[governor.steam]
+kind = \"ieeeg1\"
+k_pu = 20.0
+t1_s = 0.5
+t2_s = 0.1
+t3_s = 0.1
+uo_pu_s = 0.5
+uc_pu_s = -1.0
+p_max_pu = 1.0
+p_min_pu = 0.0
+t4_s = 0.3
+k1_pu = 0.3
+k2_pu = 0.0
+t5_s = 7.0
+k3_pu = 0.0
+k4_pu = 0.7
+t6_s = 0.6
+k5_pu = 0.0
+k6_pu = 0.0
+t7_s = 0.4
+k7_pu = 0.0
+k8_pu = 0.0
 ";
 
 /// The documented example with `exciter` as its `[exciter.avr]` and a TGOV1 on G1.
@@ -190,6 +215,60 @@ fn bad_values_name_the_set_the_key_and_the_line() {
         let (msg, line) = broken(exciter, from, to, at);
         assert!(msg.contains(says), "{to}: {msg}");
         assert!(msg.contains(&format!("line {line}:")), "{to}: {msg}");
+    }
+}
+
+#[test]
+fn ieeeg1_parses_round_trips_and_names_bad_values() {
+    let text = edit(&with_controls(SEXS), TGOV1, IEEEG1);
+    let case = Case::parse(&text, "my.toml").expect("parses");
+    assert_eq!(
+        case,
+        Case::parse(&case.to_toml(), "again.toml").expect("its TOML parses")
+    );
+    let Governor::Ieeeg1(g) = &case.governor["steam"] else {
+        panic!("an IEEEG1");
+    };
+    assert_eq!((g.k_pu, g.uc_pu_s, g.k4_pu, g.t7_s), (20.0, -1.0, 0.7, 0.4));
+    for (from, to, at, says) in [
+        (
+            "uc_pu_s = -1.0",
+            "uc_pu_s = 1.0",
+            "uc_pu_s",
+            "[governor.steam]: uc_pu_s must be negative, got 1",
+        ),
+        (
+            "uo_pu_s = 0.5",
+            "uo_pu_s = 0.0",
+            "uo_pu_s",
+            "[governor.steam] uo_pu_s must be positive, got 0",
+        ),
+        (
+            "t1_s = 0.5",
+            "t1_s = 0.0",
+            "t2_s",
+            "[governor.steam]: t2_s = 0.1 needs t1_s > 0",
+        ),
+        (
+            "k4_pu = 0.7",
+            "k4_pu = -0.7",
+            "k4_pu",
+            "[governor.steam] k4_pu must be zero or positive",
+        ),
+        (
+            "p_min_pu = 0.0",
+            "p_min_pu = 2.0",
+            "p_min_pu",
+            "[governor.steam]: p_min_pu 2 must be below p_max_pu 1",
+        ),
+    ] {
+        let broken = edit(&text, from, to);
+        let msg = error(&broken);
+        assert!(msg.contains(says), "{to}: {msg}");
+        assert!(
+            msg.contains(&format!("line {}:", line_of(&broken, at))),
+            "{to}: {msg}"
+        );
     }
 }
 

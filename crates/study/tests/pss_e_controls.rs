@@ -1,5 +1,5 @@
 //! The PSS/E controls from a case file: kundur-omib (the built-in SMIB case the AC1A tests
-//! use) with its AC1A replaced by an EXDC2 or a SEXS and a TGOV1 added, built by the study
+//! use) with its AC1A replaced by an EXDC2 or a SEXS and a TGOV1 or an IEEEG1 added, built by the study
 //! from the case and run without a disturbance, stays in steady state. Reference: the
 //! load-flow operating point itself (EFD0 and Pm0 are back-computed from it; a flat run is
 //! the check that every control state agrees with it). Data: the EXDC2 and TGOV1 records of
@@ -48,12 +48,43 @@ t3_s = 7.0
 dt_pu = 0.0
 ";
 
+const IEEEG1: &str = "
+[governor.steam]
+kind = \"ieeeg1\"
+k_pu = 20.0
+t1_s = 0.5
+t2_s = 0.1
+t3_s = 0.1
+uo_pu_s = 0.5
+uc_pu_s = -1.0
+p_max_pu = 1.0
+p_min_pu = 0.0
+t4_s = 0.3
+k1_pu = 0.2
+k2_pu = 0.0
+t5_s = 7.0
+k3_pu = 0.1
+k4_pu = 0.3
+t6_s = 0.6
+k5_pu = 0.1
+k6_pu = 0.2
+t7_s = 0.4
+k7_pu = 0.0
+k8_pu = 0.1
+";
+
 /// kundur-omib with `exciter` in place of its AC1A table and the TGOV1 on its machine.
 fn kundur_with(exciter: &str) -> cases::Case {
+    kundur_with_governor(exciter, TGOV1)
+}
+
+/// kundur-omib with `exciter` in place of its AC1A table and `governor` (a
+/// `[governor.steam]` table) on its machine.
+fn kundur_with_governor(exciter: &str, governor: &str) -> cases::Case {
     let text = cases::builtin::source("kundur-omib").expect("built-in case");
     let start = text.find("[exciter.ac1a-kundur]").expect("the AC1A table");
     let end = start + text[start..].find("\n\n").expect("its end");
-    let mut out = format!("{}{exciter}{TGOV1}{}", &text[..start], &text[end + 1..]);
+    let mut out = format!("{}{exciter}{governor}{}", &text[..start], &text[end + 1..]);
     out = out.replacen(
         "exciter = \"ac1a-kundur\"\n",
         "exciter = \"ac1a-kundur\"\ngovernor = \"steam\"\n",
@@ -96,4 +127,9 @@ fn kundur_omib_with_exdc2_and_tgov1_from_the_case_stays_in_steady_state() {
 #[test]
 fn kundur_omib_with_sexs_and_tgov1_from_the_case_stays_in_steady_state() {
     assert_steady(&kundur_with(SEXS));
+}
+
+#[test]
+fn kundur_omib_with_exdc2_and_ieeeg1_from_the_case_stays_in_steady_state() {
+    assert_steady(&kundur_with_governor(EXDC2, IEEEG1));
 }

@@ -4,8 +4,8 @@ use super::{Check, bus_exists, fail, non_negative, positive, same_rating};
 use crate::error::quoted_list;
 use crate::source_map::key_path;
 use crate::{
-    BusType, Case, Exciter, Exdc2, Governor, Hydro, Machine, MachineData, MachineModel, Neutral,
-    Sexs, Tgov1,
+    BusType, Case, Exciter, Exdc2, Governor, Hydro, Ieeeg1, Machine, MachineData, MachineModel,
+    Neutral, Sexs, Tgov1,
 };
 
 /// Each `[machine_data]` set: values in range, q-axis circuits that match `q_dampers`, and
@@ -234,6 +234,7 @@ pub(super) fn governors(case: &Case) -> Check {
         match gov {
             Governor::Hydro(h) => hydro(name, h)?,
             Governor::Tgov1(t) => tgov1(name, t)?,
+            Governor::Ieeeg1(g) => ieeeg1(name, g)?,
         }
     }
     Ok(())
@@ -268,6 +269,55 @@ fn tgov1(name: &str, t: &Tgov1) -> Check {
     set.positive(&[("r_pu", t.r_pu), ("t1_s", t.t1_s), ("t3_s", t.t3_s)])?;
     set.non_negative(&[("t2_s", t.t2_s), ("dt_pu", t.dt_pu)])?;
     set.ordered(("v_min_pu", t.v_min_pu), ("v_max_pu", t.v_max_pu))
+}
+
+/// IEEEG1: K, T3 and the opening rate positive, the closing rate negative, the other time
+/// constants and the stage fractions not negative (T1 = T2 = 0 and T4…T7 = 0 bypass their
+/// blocks; a lead T2 needs its lag T1), the fractions' sum positive, PMIN < PMAX.
+fn ieeeg1(name: &str, g: &Ieeeg1) -> Check {
+    let set = Set::new("governor", name);
+    set.positive(&[("k_pu", g.k_pu), ("t3_s", g.t3_s), ("uo_pu_s", g.uo_pu_s)])?;
+    if !(g.uc_pu_s.is_finite() && g.uc_pu_s < 0.0) {
+        return set.fail(
+            "uc_pu_s",
+            format!("uc_pu_s must be negative, got {}", g.uc_pu_s),
+        );
+    }
+    let fractions = [
+        ("k1_pu", g.k1_pu),
+        ("k2_pu", g.k2_pu),
+        ("k3_pu", g.k3_pu),
+        ("k4_pu", g.k4_pu),
+        ("k5_pu", g.k5_pu),
+        ("k6_pu", g.k6_pu),
+        ("k7_pu", g.k7_pu),
+        ("k8_pu", g.k8_pu),
+    ];
+    set.non_negative(&[
+        ("t1_s", g.t1_s),
+        ("t2_s", g.t2_s),
+        ("t4_s", g.t4_s),
+        ("t5_s", g.t5_s),
+        ("t6_s", g.t6_s),
+        ("t7_s", g.t7_s),
+    ])?;
+    set.non_negative(&fractions)?;
+    if fractions.iter().map(|(_, k)| k).sum::<f64>() <= 0.0 {
+        return set.fail(
+            "k1_pu",
+            "the stage fractions k1_pu … k8_pu sum to 0".to_owned(),
+        );
+    }
+    if g.t1_s == 0.0 && g.t2_s > 0.0 {
+        return set.fail(
+            "t2_s",
+            format!(
+                "t2_s = {} needs t1_s > 0 (a lead without a lag); t1_s = t2_s = 0 bypasses the lead-lag",
+                g.t2_s
+            ),
+        );
+    }
+    set.ordered(("p_min_pu", g.p_min_pu), ("p_max_pu", g.p_max_pu))
 }
 
 /// Each `[exciter]` set of the PSS/E kinds: values in range, limits ordered, saturation

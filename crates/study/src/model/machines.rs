@@ -9,8 +9,8 @@ use cases::{Case, Exciter, Governor, Plan};
 use emt_core::control::exciter::ExciterParams;
 use emt_core::control::governor::GovernorParams;
 use emt_core::control::{
-    Ac1aParams, Exdc2Params, HydroTurbineParams, MechHydraulicParams, SaturationCurve, ScrxParams,
-    SexsParams, Tgov1Params,
+    Ac1aParams, Exdc2Params, HydroTurbineParams, Ieeeg1Params, MechHydraulicParams,
+    SaturationCurve, ScrxParams, SexsParams, Tgov1Params,
 };
 use emt_core::loadflow::LoadFlowSolution;
 use emt_core::machine::{
@@ -404,6 +404,20 @@ fn governor(case: &Case, m: &cases::Machine) -> Result<GovernorParams, StudyErro
                 t2_s: t.t2_s,
                 t3_s: t.t3_s,
                 dt: t.dt_pu,
+            }),
+            // Single shaft: the LP fractions drive this machine too.
+            Some((_, Some(Governor::Ieeeg1(g)))) => GovernorParams::Ieeeg1(Ieeeg1Params {
+                k: g.k_pu,
+                t1_s: g.t1_s,
+                t2_s: g.t2_s,
+                t3_s: g.t3_s,
+                uo: g.uo_pu_s,
+                uc: g.uc_pu_s,
+                pmax: g.p_max_pu,
+                pmin: g.p_min_pu,
+                t_stage_s: [g.t4_s, g.t5_s, g.t6_s, g.t7_s],
+                k_hp: [g.k1_pu, g.k3_pu, g.k5_pu, g.k7_pu],
+                k_lp: [g.k2_pu, g.k4_pu, g.k6_pu, g.k8_pu],
             }),
         },
     )
