@@ -45,6 +45,7 @@ fn exdc2_vref_step_matches_the_two_lag_closed_form() {
         let e = x.step(vt) - efd0;
         worst = worst.max((e - gain * two_lags(p.ta_s, p.te_s / p.ke, t)).abs());
     }
+    println!("worst {worst:.2e} of {:.2e}", gain);
     assert!(worst < 1e-5 * gain, "worst {worst:e} of {gain:e}");
 }
 
@@ -108,6 +109,7 @@ fn exdc2_terminal_voltage_step_matches_an_rk4_integration_of_its_diagram() {
         swing = swing.max((r - efd0).abs());
     }
     assert!(swing > 0.1, "the step must move EFD: {swing}");
+    println!("worst {worst:.2e} of {:.2e}", swing);
     assert!(worst < 1e-4 * swing, "worst {worst:e} of swing {swing:e}");
 }
 
@@ -137,6 +139,7 @@ fn exdc2_ceiling_is_vrmax_times_et_and_does_not_wind_up() {
         }
     }
     assert_eq!(x.vr_pu(), p.vrmax * vt);
+    println!("worst {worst:.2e} of {:.2e}", efd_inf - efd0);
     assert!(worst < 0.004 * (efd_inf - efd0), "{worst}");
     // Non-windup: with the error reversed, VR leaves the ceiling on the next steps (a windup
     // state would sit above it for as long as it had integrated).
@@ -218,6 +221,7 @@ fn tgov1_speed_step_matches_the_closed_form() {
         worst = worst.max((pm - r).abs());
     }
     let swing = dw.abs() / p.r;
+    println!("worst {worst:.2e} of {:.2e}", swing);
     assert!(worst < 1e-5 * swing, "worst {worst:e} of {swing:e}");
 }
 
@@ -280,6 +284,7 @@ fn sexs_vref_step_matches_lead_lag_times_lag() {
         worst = worst.max((e - r).abs());
     }
     // The transient gain K·TA/TB·ΔV is the scale of the fast part.
+    println!("worst {worst:.2e} of {:.2e}", p.k * dv);
     assert!(worst < 1e-5 * p.k * dv, "{worst:e}");
 }
 
@@ -362,6 +367,7 @@ fn ieeeg1_speed_step_matches_the_closed_form() {
         worst = worst.max((pm - r).abs());
     }
     let swing = p.k * dw.abs();
+    println!("worst {worst:.2e} of {:.2e}", swing);
     assert!(worst < 1e-5 * swing, "worst {worst:e} of {swing:e}");
 }
 
