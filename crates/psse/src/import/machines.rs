@@ -1,0 +1,296 @@
+//! DYR models onto the case's machines and controls: one function per model, so that a model
+//! the EMT engine learns to run is one more arm here.
+//!
+//! Supported today: GENROU (detailed, two q-axis rotor circuits), GENSAL (detailed, one),
+//! GENCLS (classical), ESAC1A (`ac1a`), SCRX (`scrx`). Every other model is an error naming it,
+//! its bus and its line ("not supported by the EMT engine"), unless `--drop` names it.
+
+use super::doc::Doc;
+use super::{Ctx, Unit};
+use crate::PsseError;
+use crate::dyr::{DyrRecord, Esac1a, Gencls, Genrou, Gensal, Model, Scrx};
+
+/// The error of a model the EMT engine cannot run.
+fn unsupported(ctx: &Ctx<'_>, r: &DyrRecord) -> PsseError {
+    PsseError::at(
+        &ctx.dyr.file,
+        r.line,
+        format!(
+            "{} at bus {} id '{}' is not supported by the EMT engine; drop it with --drop {}",
+            r.model.name(),
+            r.bus,
+            r.id,
+            r.model.name()
+        ),
+    )
+}
+
+fn src(r: &DyrRecord, field: &str) -> String {
+    format!("DYR {} line {} {field}", r.model.name(), r.line)
+}
+
+/// Writes `[machine_data.NAME]` for the unit's machine record; returns its `model` key.
+pub(super) fn machine_data(
+    ctx: &Ctx<'_>,
+    doc: &mut Doc,
+    u: &Unit<'_>,
+) -> Result<Option<&'static str>, PsseError> {
+    let r = u.machine;
+    doc.table(&format!("[machine_data.{}]", u.name));
+    let g = u.generator;
+    let gsrc = format!("RAW generator line {}", g.line);
+    doc.kv_num("s_mva", g.m_base_mva, &format!("{gsrc} MBASE"));
+    doc.kv_num("v_ll_kv", u.bus_kv, &format!("RAW bus {} BASKV", g.bus));
+    match &r.model {
+        Model::Genrou(m) => genrou(ctx, doc, u, m).map(|()| None),
+        Model::Gensal(m) => gensal(ctx, doc, u, m).map(|()| None),
+        Model::Gencls(m) => gencls(ctx, doc, u, m).map(|()| Some("classical")),
+        _ => Err(unsupported(ctx, r)),
+    }
+}
+
+/// Refuses machine data out of order, naming the machine, the record and the fields.
+fn ordered(ctx: &Ctx<'_>, r: &DyrRecord, chain: &[(&str, f64)]) -> Result<(), PsseError> {
+    for w in chain.windows(2) {
+        if w[0].1 <= w[1].1 {
+            return Err(PsseError::at(
+                &ctx.dyr.file,
+                r.line,
+                format!(
+                    "{} at bus {} id '{}': {} = {} must exceed {} = {}",
+                    r.model.name(),
+                    r.bus,
+                    r.id,
+                    w[0].0,
+                    w[0].1,
+                    w[1].0,
+                    w[1].1
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+fn saturation(doc: &mut Doc, s10: f64, s12: f64, source: &str) {
+    if s10 == 0.0 && s12 == 0.0 {
+        doc.comment(&format!("no saturation: {source} S(1.0) = S(1.2) = 0"));
+    } else {
+        doc.kv(
+            "saturation",
+            &format!(
+                "{{ s_1_0_pu = {}, s_1_2_pu = {} }}",
+                super::doc::num(s10),
+                super::doc::num(s12)
+            ),
+            &format!(
+                "{source} S(1.0), S(1.2); DEFAULT: the curve through them is emt-core's form, \
+                 not necessarily PSS/E's quadratic"
+            ),
+        );
+    }
+}
+
+fn common(doc: &mut Doc, u: &Unit<'_>, d: f64, h: f64, s: &dyn Fn(&str) -> String) {
+    let g = u.generator;
+    doc.kv_num(
+        "ra_pu",
+        g.zr_pu,
+        &format!("RAW generator line {} ZR (ZSORCE R)", g.line),
+    );
+    doc.kv_num("h_s", h, &s("H"));
+    doc.kv_num("d_pu", d, &s("D"));
+}
+
+fn genrou(ctx: &Ctx<'_>, doc: &mut Doc, u: &Unit<'_>, m: &Genrou) -> Result<(), PsseError> {
+    let r = u.machine;
+    ordered(
+        ctx,
+        r,
+        &[
+            ("Xd", m.xd_pu),
+            ("X'd", m.xd_p_pu),
+            ("X''d", m.xd_pp_pu),
+            ("Xl", m.xl_pu),
+        ],
+    )?;
+    ordered(
+        ctx,
+        r,
+        &[
+            ("Xq", m.xq_pu + 1e-12),
+            ("X'q", m.xq_p_pu),
+            ("X''d", m.xd_pp_pu),
+        ],
+    )?;
+    ordered(ctx, r, &[("T'do", m.t_do_p_s), ("T''do", m.t_do_pp_s)])?;
+    let s = |f: &str| src(r, f);
+    doc.kv_num("xd_pu", m.xd_pu, &s("Xd"));
+    doc.kv_num("xq_pu", m.xq_pu, &s("Xq"));
+    doc.kv_num("xd_p_pu", m.xd_p_pu, &s("X'd"));
+    doc.kv_num("xq_p_pu", m.xq_p_pu, &s("X'q"));
+    doc.kv_num("xd_pp_pu", m.xd_pp_pu, &s("X''d"));
+    doc.kv_num(
+        "xq_pp_pu",
+        m.xd_pp_pu,
+        &s("X''d (PSS/E's GENROU has X''q = X''d)"),
+    );
+    doc.kv_num("xl_pu", m.xl_pu, &s("Xl"));
+    doc.kv_num("t_do_p_s", m.t_do_p_s, &s("T'do"));
+    doc.kv_num("t_do_pp_s", m.t_do_pp_s, &s("T''do"));
+    doc.kv_num("t_qo_p_s", m.t_qo_p_s, &s("T'qo"));
+    doc.kv_num("t_qo_pp_s", m.t_qo_pp_s, &s("T''qo"));
+    common(doc, u, m.d_pu, m.h_s, &s);
+    doc.kv(
+        "q_dampers",
+        "2",
+        "GENROU: round rotor, two q-axis rotor circuits",
+    );
+    saturation(doc, m.s_1_0_pu, m.s_1_2_pu, "DYR GENROU");
+    Ok(())
+}
+
+fn gensal(ctx: &Ctx<'_>, doc: &mut Doc, u: &Unit<'_>, m: &Gensal) -> Result<(), PsseError> {
+    let r = u.machine;
+    ordered(
+        ctx,
+        r,
+        &[
+            ("Xd", m.xd_pu),
+            ("X'd", m.xd_p_pu),
+            ("X''d", m.xd_pp_pu),
+            ("Xl", m.xl_pu),
+        ],
+    )?;
+    ordered(ctx, r, &[("Xq", m.xq_pu), ("X''d", m.xd_pp_pu)])?;
+    ordered(ctx, r, &[("T'do", m.t_do_p_s), ("T''do", m.t_do_pp_s)])?;
+    let s = |f: &str| src(r, f);
+    doc.kv_num("xd_pu", m.xd_pu, &s("Xd"));
+    doc.kv_num("xq_pu", m.xq_pu, &s("Xq"));
+    doc.kv_num("xd_p_pu", m.xd_p_pu, &s("X'd"));
+    doc.kv_num("xd_pp_pu", m.xd_pp_pu, &s("X''d"));
+    doc.kv_num(
+        "xq_pp_pu",
+        m.xd_pp_pu,
+        &s("X''d (PSS/E's GENSAL has X''q = X''d)"),
+    );
+    doc.kv_num("xl_pu", m.xl_pu, &s("Xl"));
+    doc.kv_num("t_do_p_s", m.t_do_p_s, &s("T'do"));
+    doc.kv_num("t_do_pp_s", m.t_do_pp_s, &s("T''do"));
+    doc.kv_num("t_qo_pp_s", m.t_qo_pp_s, &s("T''qo"));
+    common(doc, u, m.d_pu, m.h_s, &s);
+    doc.kv(
+        "q_dampers",
+        "1",
+        "GENSAL: salient pole, one q-axis rotor circuit",
+    );
+    saturation(doc, m.s_1_0_pu, m.s_1_2_pu, "DYR GENSAL");
+    Ok(())
+}
+
+fn gencls(ctx: &Ctx<'_>, doc: &mut Doc, u: &Unit<'_>, m: &Gencls) -> Result<(), PsseError> {
+    let r = u.machine;
+    let g = u.generator;
+    let x = g.zx_pu;
+    if x <= 0.0 {
+        return Err(PsseError::at(
+            &ctx.raw.file,
+            g.line,
+            format!(
+                "generator {} '{}': ZX = {x} must be positive (GENCLS's X'd)",
+                g.bus, g.id
+            ),
+        ));
+    }
+    let s = |f: &str| src(r, f);
+    let fill = "DEFAULT: unused by the classical model; only satisfies the data-set checks";
+    doc.kv_num("xd_pu", 5.0 * x, &format!("5 X'd; {fill}"));
+    doc.kv_num("xq_pu", 5.0 * x, &format!("5 X'd; {fill}"));
+    doc.kv_num(
+        "xd_p_pu",
+        x,
+        &format!("RAW generator line {} ZX (PSS/E's GENCLS X'd)", g.line),
+    );
+    doc.kv_num("xd_pp_pu", 0.8 * x, &format!("0.8 X'd; {fill}"));
+    doc.kv_num("xq_pp_pu", 0.8 * x, &format!("0.8 X'd; {fill}"));
+    doc.kv_num("xl_pu", 0.5 * x, &format!("0.5 X'd; {fill}"));
+    doc.kv_num("t_do_p_s", 5.0, fill);
+    doc.kv_num("t_do_pp_s", 0.05, fill);
+    doc.kv_num("t_qo_pp_s", 0.05, fill);
+    common(doc, u, m.d_pu, m.h_s, &s);
+    doc.kv("q_dampers", "1", fill);
+    Ok(())
+}
+
+/// Writes `[exciter.NAME]` for an exciter record.
+pub(super) fn exciter(
+    ctx: &Ctx<'_>,
+    doc: &mut Doc,
+    name: &str,
+    r: &DyrRecord,
+) -> Result<(), PsseError> {
+    match &r.model {
+        Model::Esac1a(m) => ac1a(doc, name, r, m),
+        Model::Scrx(m) => scrx(doc, name, r, m),
+        _ => Err(unsupported(ctx, r)),
+    }
+}
+
+/// A governor record: none is supported by the EMT engine yet.
+pub(super) fn governor(ctx: &Ctx<'_>, r: &DyrRecord) -> PsseError {
+    unsupported(ctx, r)
+}
+
+/// A stabiliser record: the EMT engine has no stabiliser input yet.
+pub(super) fn stabiliser(ctx: &Ctx<'_>, r: &DyrRecord) -> PsseError {
+    unsupported(ctx, r)
+}
+
+fn ac1a(doc: &mut Doc, name: &str, r: &DyrRecord, m: &Esac1a) -> Result<(), PsseError> {
+    doc.table(&format!("[exciter.{name}]"));
+    let s = |f: &str| src(r, f);
+    doc.kv_str("kind", "ac1a", &format!("DYR ESAC1A line {}", r.line));
+    for (key, v, f) in [
+        ("tr_s", m.tr_s, "TR"),
+        ("tc_s", m.tc_s, "TC"),
+        ("tb_s", m.tb_s, "TB"),
+        ("ka_pu", m.ka_pu, "KA"),
+        ("ta_s", m.ta_s, "TA"),
+        ("va_max_pu", m.va_max_pu, "VAMAX"),
+        ("va_min_pu", m.va_min_pu, "VAMIN"),
+        ("vr_max_pu", m.vr_max_pu, "VRMAX"),
+        ("vr_min_pu", m.vr_min_pu, "VRMIN"),
+        ("kf_pu", m.kf_pu, "KF"),
+        ("tf_s", m.tf_s, "TF"),
+        ("te_s", m.te_s, "TE"),
+        ("ke_pu", m.ke_pu, "KE"),
+        ("kc_pu", m.kc_pu, "KC"),
+        ("kd_pu", m.kd_pu, "KD"),
+        ("ve1_pu", m.e1_pu, "E1"),
+        ("se_ve1_pu", m.se_e1_pu, "SE(E1)"),
+        ("ve2_pu", m.e2_pu, "E2"),
+        ("se_ve2_pu", m.se_e2_pu, "SE(E2)"),
+    ] {
+        doc.kv_num(key, v, &s(f));
+    }
+    Ok(())
+}
+
+fn scrx(doc: &mut Doc, name: &str, r: &DyrRecord, m: &Scrx) -> Result<(), PsseError> {
+    doc.table(&format!("[exciter.{name}]"));
+    let s = |f: &str| src(r, f);
+    doc.kv_str("kind", "scrx", &format!("DYR SCRX line {}", r.line));
+    doc.kv_num("ta_s", m.ta_over_tb * m.tb_s, &s("TA/TB x TB"));
+    doc.kv_num("tb_s", m.tb_s, &s("TB"));
+    doc.kv_num("k_pu", m.k_pu, &s("K"));
+    doc.kv_num("te_s", m.te_s, &s("TE"));
+    doc.kv_num("e_min_pu", m.e_min_pu, &s("EMIN"));
+    doc.kv_num("e_max_pu", m.e_max_pu, &s("EMAX"));
+    doc.kv(
+        "bus_fed",
+        if m.cswitch == 0.0 { "true" } else { "false" },
+        &s("CSWITCH (0: bus fed)"),
+    );
+    doc.kv_num("rc_over_rfd_pu", m.rc_over_rfd, &s("rc/rfd"));
+    Ok(())
+}

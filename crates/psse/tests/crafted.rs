@@ -1,0 +1,195 @@
+//! The readers on small crafted files: each malformed or inconsistent input is an error that
+//! names the file, the line and the field or element (the issue's "bad input" list).
+
+use psse::{dyr, import, raw};
+
+const RAW_OK: &str = "\
+0, 100.0, 33, 0, 1, 50.0 / crafted
+TITLE ONE
+TITLE TWO
+1,'GEN', 20.0, 3, 1, 1, 1, 1.0, 0.0
+2,'HV', 230.0, 1, 1, 1, 1, 1.0, 0.0
+3,'GRID', 230.0, 2, 1, 1, 1, 1.0, 0.0
+0 / END OF BUS DATA
+2,'1',1,1,1, 300.0, 50.0, 0.0, 0.0, 0.0, 0.0, 1, 1
+0 / END OF LOAD DATA
+0 / END OF FIXED SHUNT DATA
+1,'1', 500.0, 0.0, 900.0, -900.0, 1.02, 0, 900.0, 0.0, 0.25, 0.0, 0.0, 1.0, 1
+3,'1', 200.0, 0.0, 900.0, -900.0, 1.0, 0, 900.0, 0.0, 0.25, 0.0, 0.0, 1.0, 1
+0 / END OF GENERATOR DATA
+2, 3,'1', 0.005, 0.05, 0.08
+0 / END OF BRANCH DATA
+1, 2, 0,'1',1,1,1, 0.0, 0.0, 2,'T1', 1
+0.001, 0.012, 100.0
+1.0, 0.0, 0.0
+1.0, 0.0
+0 / END OF TRANSFORMER DATA
+Q
+";
+
+const DYR_OK: &str = "\
+1 'GENROU' 1 8.0 0.03 0.4 0.05 6.5 0.0 1.8 1.7 0.3 0.55 0.25 0.06 0.0 0.0 /
+3 'GENCLS' 1 5.0 0.0 /
+";
+
+fn err_raw(text: &str) -> String {
+    raw::parse(text, "x.raw")
+        .expect_err("must fail")
+        .to_string()
+}
+
+#[test]
+fn the_crafted_case_imports_and_validates() {
+    let r = raw::parse(RAW_OK, "x.raw").expect("reads");
+    assert_eq!((r.version, r.s_base_mva, r.f_hz), (33, 100.0, 50.0));
+    assert_eq!(
+        (r.buses.len(), r.generators.len(), r.transformers.len()),
+        (3, 2, 1)
+    );
+    let d = dyr::parse(DYR_OK, "x.dyr", &[]).expect("reads");
+    let text = import::import(&r, &d, &import::Options::default()).expect("imports");
+    let case = cases::Case::parse(&text, "x").expect("validates");
+    assert_eq!(
+        case.pmu.voltage_bus, "2",
+        "the HV side of G1's step-up transformer"
+    );
+    // CZ = 1: 0.012 pu on 100 MVA stays 0.012 on the transformer's own 100 MVA.
+    assert_eq!(case.transformer[0].x_pu, 0.012);
+    assert!(text.contains("# xd_pu") || text.contains("xd_pu = 1.8  # DYR GENROU line 1 Xd"));
+}
+
+#[test]
+fn wrong_field_count_names_file_line_and_record() {
+    let bad = RAW_OK.replace(
+        "2,'HV', 230.0, 1, 1, 1, 1, 1.0, 0.0",
+        "2,'HV', 230.0, 1, 1, 1, 1, 1.0, 0.0, 1.1, 0.9, 1.1, 0.9, 7",
+    );
+    let e = err_raw(&bad);
+    assert!(
+        e.starts_with("x.raw:5: bus record: 14 fields, at most 13"),
+        "{e}"
+    );
+    let e = dyr::parse("1 'GENCLS' 1 5.0 /\n", "x.dyr", &[])
+        .expect_err("short")
+        .to_string();
+    assert!(
+        e.starts_with("x.dyr:1:") && e.contains("field 2 (D) is the first missing"),
+        "{e}"
+    );
+}
+
+#[test]
+fn non_number_names_the_field() {
+    let e = err_raw(&RAW_OK.replace("2, 3,'1', 0.005, 0.05", "2, 3,'1', 0.005, abc"));
+    assert!(
+        e.starts_with("x.raw:14: branch record: field 5 (X) 'abc' is not a number"),
+        "{e}"
+    );
+    let e = dyr::parse("3 'GENCLS' 1 5.0 zz /\n", "x.dyr", &[])
+        .expect_err("bad")
+        .to_string();
+    assert!(
+        e.contains("x.dyr:1:") && e.contains("(GENCLS D) 'zz' is not a number"),
+        "{e}"
+    );
+}
+
+#[test]
+fn unknown_record_and_model_are_named() {
+    let e = err_raw(&RAW_OK.replace(
+        "Q\n",
+        "0 / area\n0\n0\n0\n0\n0\n0\n0\n0\n0\n0\n0\n0\nJUNK\n",
+    ));
+    assert!(
+        e.contains("unknown record after the last block: 'JUNK'"),
+        "{e}"
+    );
+    let e = dyr::parse("\n\n5 'WTG99' 1 1 2 /\n", "x.dyr", &[])
+        .expect_err("unknown")
+        .to_string();
+    assert!(
+        e.starts_with("x.dyr:3:") && e.contains("model 'WTG99' at bus 5"),
+        "{e}"
+    );
+    let e = dyr::parse("5 'USRMDL' 1 'MYGEN' 1 2 /\n", "x.dyr", &[])
+        .expect_err("usr")
+        .to_string();
+    assert!(
+        e.contains("user-written model 'MYGEN' (USRMDL) at bus 5"),
+        "{e}"
+    );
+    let d = dyr::parse(
+        "5 'WTG99' 1 1 2 /\nLine 'Toggle' Line_8 2.0 /\n",
+        "x.dyr",
+        &["WTG99".into(), "TOGGLE".into()],
+    )
+    .expect("dropped");
+    assert_eq!(d.dropped.len(), 2);
+}
+
+#[test]
+fn inconsistent_data_names_the_element() {
+    let r = raw::parse(&RAW_OK.replace("3,'1', 200.0", "4,'1', 200.0"), "x.raw").expect("reads");
+    let d = dyr::parse(DYR_OK, "x.dyr", &[]).expect("reads");
+    let e = import::import(&r, &d, &import::Options::default())
+        .expect_err("missing bus")
+        .to_string();
+    assert!(
+        e.starts_with(
+            "x.raw:12: generator record: generator at bus 4 id '1': bus 4 is not defined"
+        ),
+        "{e}"
+    );
+
+    let r = raw::parse(
+        &RAW_OK.replace("0.001, 0.012, 100.0", "0.0, 0.0, 100.0"),
+        "x.raw",
+    )
+    .expect("reads");
+    let e = import::import(&r, &d, &import::Options::default())
+        .expect_err("zero z")
+        .to_string();
+    assert!(
+        e.starts_with("x.raw:16: transformer record: transformer T1-2-1: zero"),
+        "{e}"
+    );
+
+    let r = raw::parse(RAW_OK, "x.raw").expect("reads");
+    let swapped = DYR_OK.replace("0.3 0.55 0.25", "0.3 0.55 0.45");
+    let d = dyr::parse(&swapped, "x.dyr", &[]).expect("reads");
+    let e = import::import(&r, &d, &import::Options::default())
+        .expect_err("x''d > x'd")
+        .to_string();
+    assert!(
+        e.starts_with("x.dyr:1: GENROU at bus 1 id '1': X'd = 0.3 must exceed X''d = 0.45"),
+        "{e}"
+    );
+}
+
+#[test]
+fn off_nominal_transformer_and_unsupported_model_are_refused() {
+    let r = raw::parse(
+        &RAW_OK.replace("1.0, 0.0, 0.0\n1.0, 0.0", "1.05, 0.0, 0.0\n1.0, 0.0"),
+        "x.raw",
+    )
+    .expect("reads");
+    let d = dyr::parse(DYR_OK, "x.dyr", &[]).expect("reads");
+    let e = import::import(&r, &d, &import::Options::default())
+        .expect_err("tap")
+        .to_string();
+    assert!(
+        e.contains("transformer T1-2-1: off-nominal ratio 1.050000"),
+        "{e}"
+    );
+
+    let r = raw::parse(RAW_OK, "x.raw").expect("reads");
+    let with_gov = format!("{DYR_OK}3 'TGOV1' 1 0.05 0.49 33.0 0.4 2.1 7.0 0.0 /\n");
+    let d = dyr::parse(&with_gov, "x.dyr", &[]).expect("reads");
+    let e = import::import(&r, &d, &import::Options::default())
+        .expect_err("tgov1")
+        .to_string();
+    assert!(
+        e.starts_with("x.dyr:3: TGOV1 at bus 3 id '1' is not supported by the EMT engine"),
+        "{e}"
+    );
+}
