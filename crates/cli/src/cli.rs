@@ -111,6 +111,32 @@ pub enum CaseCommand {
         /// The case name.
         name: String,
     },
+    /// Import a PSS/E case (RAW v32-v34 + DYR) into a case file; every value says where it came
+    /// from and every default is marked (docs/case-format.md, "Importing PSS/E files").
+    Import(ImportArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct ImportArgs {
+    /// The power-flow RAW file.
+    pub raw: PathBuf,
+    /// The dynamic data DYR file.
+    pub dyr: PathBuf,
+    /// The case file to write (nothing is written on any error).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// DYR models to leave out, e.g. EXDC2,TGOV1 (listed in the file's header).
+    #[arg(long, value_delimiter = ',')]
+    pub drop: Vec<String>,
+    /// Machines of the plant, e.g. G1,G2 (default: the first in-service generator).
+    #[arg(long, value_delimiter = ',')]
+    pub plant: Vec<String>,
+    /// The PMU's voltage bus (default: the HV side of the plant's step-up transformer).
+    #[arg(long)]
+    pub pmu_bus: Option<String>,
+    /// The case name (default: the RAW file's stem).
+    #[arg(long)]
+    pub name: Option<String>,
 }
 
 #[derive(Debug, Args)]
