@@ -215,7 +215,7 @@ def test_load_dataset_refuses_a_payload_shorter_than_its_header_says(tiny_sweep,
 
 def test_cases_lists_the_built_in_cases_with_their_summaries():
     listed = rotorest.cases()
-    assert list(listed) == ["kundur-omib", "mis-reduced"]
+    assert list(listed) == ["kundur-omib", "mis-reduced", "kundur-two-area"]
     assert all(isinstance(about, str) and about and "\n" not in about for about in listed.values())
 
 

@@ -1,4 +1,4 @@
-//! The thesis's test systems, embedded in the binary so a user needs no file to start.
+//! The thesis's test systems and imported public benchmarks, embedded in the binary so a user needs no file to start.
 //!
 //! `rotorgen case show NAME` prints [`source`] verbatim, comments and all: the comments carry the
 //! reason for every value the thesis does not give.
@@ -7,6 +7,12 @@
 const CASES: &[(&str, &str)] = &[
     ("kundur-omib", include_str!("../builtin/kundur-omib.toml")),
     ("mis-reduced", include_str!("../builtin/mis-reduced.toml")),
+    // Imported by `rotorgen case import` from ANDES 2.0.0's kundur.raw + kundur_full.dyr
+    // (tests/python/test_psse_import.py regenerates it and compares).
+    (
+        "kundur-two-area",
+        include_str!("../builtin/kundur-two-area.toml"),
+    ),
 ];
 
 /// Names of the built-in cases, in a stable order.

@@ -50,7 +50,7 @@ fn case_list_names_both_thesis_systems() {
 
 #[test]
 fn case_show_prints_a_file_that_parses_back_to_the_same_case() {
-    for name in ["kundur-omib", "mis-reduced"] {
+    for name in ["kundur-omib", "mis-reduced", "kundur-two-area"] {
         let out = rotorgen(&["case", "show", name]);
         assert!(out.status.success(), "{}", stderr(&out));
         let shown = cases::Case::parse(&stdout(&out), "shown.toml").expect("shown case parses");
