@@ -22,6 +22,7 @@ from rotorest._rotorest import (
     __version__,
     case_toml,
     cases,
+    load_flow,
     merge,
     sweep,
 )
@@ -52,6 +53,7 @@ __all__ = [
     "export",
     "input_names",
     "load",
+    "load_flow",
     "merge",
     "plant",
     "simulate",

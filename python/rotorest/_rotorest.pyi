@@ -88,6 +88,10 @@ def cases() -> dict[str, str]:
 def case_toml(name: str) -> str:
     """The TOML of a built-in case (rotorgen case show NAME); ValueError for an unknown name."""
 
+def load_flow(case: str | PathLike[str], level: str | None = None) -> dict[str, Any]:
+    """The load flow a run starts from: ``bus`` (names in case order), ``v_pu``, ``angle_deg``
+    (lists in that order), ``iterations``; ValueError when the case cannot be built."""
+
 class Estimate:
     """One estimate of the plant's rotor state (fields absent from the model are None)."""
 

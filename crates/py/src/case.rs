@@ -75,9 +75,46 @@ fn plant<'py>(py: Python<'py>, case: &Bound<'py, PyAny>) -> PyResult<Bound<'py, 
     Ok(out)
 }
 
+/// The load flow a run of ``case`` starts from (the ``study`` crate's, emt-core's
+/// Newton-Raphson) at ``level`` (the case's default level when None): a dict with ``bus``
+/// (names in case order), ``v_pu``, ``angle_deg`` (lists in that order) and ``iterations``.
+/// Builds the unfaulted system, so a case whose machines cannot start raises ``ValueError``.
+#[pyfunction]
+#[pyo3(signature = (case, level=None))]
+fn load_flow<'py>(
+    py: Python<'py>,
+    case: &Bound<'py, PyAny>,
+    level: Option<String>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let case = load(case)?;
+    let mut scenario = study::Scenario::defaults(&case);
+    scenario.fault = None;
+    if let Some(level) = level {
+        scenario.level = level;
+    }
+    let system = py
+        .detach(|| study::build(&case, &scenario, false))
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    let lf = &system.load_flow;
+    let names: Vec<&str> = case.bus.iter().map(|b| b.name.as_str()).collect();
+    let pick = |m: &std::collections::BTreeMap<String, f64>| -> Vec<f64> {
+        names
+            .iter()
+            .map(|n| m.get(*n).copied().unwrap_or(f64::NAN))
+            .collect()
+    };
+    let out = PyDict::new(py);
+    out.set_item("bus", &names)?;
+    out.set_item("v_pu", pick(&lf.v_pu))?;
+    out.set_item("angle_deg", pick(&lf.angle_deg))?;
+    out.set_item("iterations", lf.iterations)?;
+    Ok(out)
+}
+
 pub fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(builtin_cases, m)?)?;
     m.add_function(wrap_pyfunction!(plant, m)?)?;
     m.add_function(wrap_pyfunction!(case_toml, m)?)?;
+    m.add_function(wrap_pyfunction!(load_flow, m)?)?;
     Ok(())
 }
