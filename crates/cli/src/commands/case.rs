@@ -17,7 +17,7 @@ pub fn run(command: CaseCommand) -> anyhow::Result<ExitCode> {
                 let about = case.case.description.as_deref().unwrap_or("");
                 // The first line of the description is the summary.
                 let summary = about.lines().next().unwrap_or("");
-                writeln!(out, "{name:<14} {summary}")?;
+                writeln!(out, "{name:<16} {summary}")?;
             }
         }
         CaseCommand::Show { name } => {
