@@ -193,3 +193,50 @@ fn off_nominal_transformer_and_unsupported_model_are_refused() {
         "{e}"
     );
 }
+
+/// The v34 layout (PSS/E 34 manual, as ANDES 2.0.0's `psse.py` reads it): system-wide data
+/// first, a branch NAME and twelve ratings before GI, a generator's NREG after IREG, and the
+/// system switching device block after the branches.
+#[test]
+fn version_34_fields_land_where_v34_puts_them() {
+    let v34 = "\
+0, 100.0, 34, 0, 1, 60.0 / v34
+T1
+T2
+GENERAL, THRSHZ=0.0001, PQBRAK=0.7
+0 / END OF SYSTEM-WIDE DATA
+1,'GEN', 20.0, 3, 1, 1, 1, 1.0, 5.0
+2,'HV', 20.0, 1, 1, 1, 1, 1.0, 0.0
+0 / END OF BUS DATA
+0 / END OF LOAD DATA
+0 / END OF FIXED SHUNT DATA
+1,'1', 50.0, 0.0, 90.0, -90.0, 1.01, 0, 0, 250.0, 0.003, 0.2, 0.0, 0.0, 1.0, 1
+0 / END OF GENERATOR DATA
+1, 2,'1', 0.01, 0.1, 0.02,'LINE A', 1,2,3,4,5,6,7,8,9,10,11,12, 0.0, 0.0, 0.0, 0.0, 1
+0 / END OF BRANCH DATA
+0 / END OF SYSTEM SWITCHING DEVICE DATA
+Q
+";
+    let r = raw::parse(v34, "x.raw").expect("reads v34");
+    assert_eq!(r.buses.len(), 2);
+    assert_eq!(r.buses[0].va_deg, 5.0);
+    let g = &r.generators[0];
+    assert_eq!(
+        (g.m_base_mva, g.zr_pu, g.zx_pu, g.in_service),
+        (250.0, 0.003, 0.2, true)
+    );
+    let b = &r.branches[0];
+    assert_eq!(
+        (b.r_pu, b.x_pu, b.b_pu, b.in_service),
+        (0.01, 0.1, 0.02, true)
+    );
+    let with_switch = v34.replace(
+        "0 / END OF SYSTEM SWITCHING DEVICE DATA",
+        "1, 2,'S1', 0.0001\n0 / END OF SYSTEM SWITCHING DEVICE DATA",
+    );
+    let e = err_raw(&with_switch);
+    assert!(
+        e.starts_with("x.raw:15: system switching device record"),
+        "{e}"
+    );
+}
