@@ -231,14 +231,19 @@ fn transformer(ctx: &Ctx<'_>, doc: &mut Doc, t: &Transformer) -> Result<(), Psse
     }
     let t1 = ratio(t, t.windv1, t.nomv1_kv, i.base_kv);
     let t2 = ratio(t, t.windv2, t.nomv2_kv, j.base_kv);
-    if (t1 / t2 - 1.0).abs() > NOMINAL_TOL || t.ang1_deg.abs() > NOMINAL_TOL {
+    if (t1 / t2 - 1.0).abs() > NOMINAL_TOL {
         return Err(at(format!(
-            "off-nominal ratio {:.6} (WINDV1 {} , WINDV2 {}, CW = {}) or phase shift ANG1 = {} deg: \
-             the case format takes nominal ratios only (rated voltages equal the buses')",
+            "off-nominal ratio {:.6} (WINDV1 {}, WINDV2 {}, CW = {}): the case format takes \
+             nominal ratios only (rated voltages equal the buses')",
             t1 / t2,
             t.windv1,
             t.windv2,
-            t.cw,
+            t.cw
+        )));
+    }
+    if t.ang1_deg.abs() > NOMINAL_TOL {
+        return Err(at(format!(
+            "phase shift ANG1 = {} deg: the case format has no phase-shifting transformer",
             t.ang1_deg
         )));
     }
