@@ -27,8 +27,8 @@ BUILTIN = (
     pathlib.Path(__file__).parents[2] / "crates" / "cases" / "builtin" / "kundur-two-area.toml"
 )
 # The exact command the built-in was made with; `Toggle` is an ANDES event record (a line trip
-# at 2 s), not a PSS/E model; EXDC2 and TGOV1 are not in emt-core yet.
-IMPORT_ARGS = ["--drop", "EXDC2,TGOV1,Toggle", "--name", "kundur-two-area"]
+# at 2 s), not a PSS/E model.
+IMPORT_ARGS = ["--drop", "Toggle", "--name", "kundur-two-area"]
 
 
 def andes_or_skip():

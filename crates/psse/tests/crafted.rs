@@ -183,14 +183,45 @@ fn off_nominal_transformer_and_unsupported_model_are_refused() {
     );
 
     let r = raw::parse(RAW_OK, "x.raw").expect("reads");
-    let with_gov = format!("{DYR_OK}3 'TGOV1' 1 0.05 0.49 33.0 0.4 2.1 7.0 0.0 /\n");
-    let d = dyr::parse(&with_gov, "x.dyr", &[]).expect("reads");
+    let hygov = "1 'HYGOV' 1 0.05 0.3 5.0 0.05 0.5 0.2 1.0 0.0 1.0 1.2 0.5 0.08 /\n";
+    let d = dyr::parse(&format!("{DYR_OK}{hygov}"), "x.dyr", &[]).expect("reads");
     let e = import::import(&r, &d, &import::Options::default())
-        .expect_err("tgov1")
+        .expect_err("hygov")
         .to_string();
     assert!(
-        e.starts_with("x.dyr:3: TGOV1 at bus 3 id '1' is not supported by the EMT engine"),
+        e.starts_with("x.dyr:3: HYGOV at bus 1 id '1' is not supported by the EMT engine"),
         "{e}"
+    );
+
+    // IEEEG1 whose LP stages drive a second machine (JBUS = 3): no cross-compound unit.
+    let ieeeg1 = "1 'IEEEG1' 1 3 0 20.0 0.1 0.0 0.2 1.0 -1.0 0.95 0.0 0.1 0.0 0.0 0.0 \
+                  0.0 0.0 0.0 0.3 0.0 8.72 0.7 0.0 /\n";
+    let d = dyr::parse(&format!("{DYR_OK}{ieeeg1}"), "x.dyr", &[]).expect("reads");
+    let e = import::import(&r, &d, &import::Options::default())
+        .expect_err("cross-compound")
+        .to_string();
+    assert!(
+        e.starts_with("x.dyr:3: IEEEG1 at bus 1 id '1': JBUS = 3 drives a second"),
+        "{e}"
+    );
+}
+
+/// TGOV1 becomes a `tgov1` governor with PSS/E's values and their sources (field order of the
+/// PSS/E manual: R, T1, VMAX, VMIN, T2, T3, Dt), and the machine names it.
+#[test]
+fn tgov1_is_imported_with_its_fields() {
+    let r = raw::parse(RAW_OK, "x.raw").expect("reads");
+    let with_gov = format!("{DYR_OK}1 'TGOV1' 1 0.05 0.49 33.0 0.4 2.1 7.0 0.0 /\n");
+    let d = dyr::parse(&with_gov, "x.dyr", &[]).expect("reads");
+    let text = import::import(&r, &d, &import::Options::default()).expect("imports");
+    let case = cases::Case::parse(&text, "x").expect("valid case");
+    let m = case.machine("G1").expect("G1");
+    assert_eq!(m.governor.as_deref(), Some("G1"));
+    assert!(text.contains("[governor.G1]"), "{text}");
+    assert!(text.contains("t3_s = 7.0  # DYR TGOV1 line 3 T3"), "{text}");
+    assert!(
+        text.contains("v_min_pu = 0.4  # DYR TGOV1 line 3 VMIN"),
+        "{text}"
     );
 }
 

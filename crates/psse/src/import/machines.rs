@@ -2,13 +2,16 @@
 //! the EMT engine learns to run is one more arm here.
 //!
 //! Supported today: GENROU (detailed, two q-axis rotor circuits), GENSAL (detailed, one),
-//! GENCLS (classical), ESAC1A (`ac1a`), SCRX (`scrx`). Every other model is an error naming it,
-//! its bus and its line ("not supported by the EMT engine"), unless `--drop` names it.
+//! GENCLS (classical); exciters ESAC1A (`ac1a`), SCRX (`scrx`), SEXS (`sexs`), EXDC2 (`exdc2`);
+//! governors TGOV1 (`tgov1`), IEEEG1 (`ieeeg1`, single shaft). Every other model is an error
+//! naming it, its bus and its line ("not supported by the EMT engine"), unless `--drop` names it.
 
 use super::doc::Doc;
 use super::{Ctx, Unit};
 use crate::PsseError;
-use crate::dyr::{DyrRecord, Esac1a, Gencls, Genrou, Gensal, Model, Scrx};
+use crate::dyr::{
+    DyrRecord, Esac1a, Exdc2, Gencls, Genrou, Gensal, Ieeeg1, Model, Scrx, Sexs, Tgov1,
+};
 
 /// The error of a model the EMT engine cannot run.
 fn unsupported(ctx: &Ctx<'_>, r: &DyrRecord) -> PsseError {
@@ -232,13 +235,24 @@ pub(super) fn exciter(
     match &r.model {
         Model::Esac1a(m) => ac1a(doc, name, r, m),
         Model::Scrx(m) => scrx(doc, name, r, m),
+        Model::Sexs(m) => sexs(doc, name, r, m),
+        Model::Exdc2(m) => exdc2(doc, name, r, m),
         _ => Err(unsupported(ctx, r)),
     }
 }
 
-/// A governor record: none is supported by the EMT engine yet.
-pub(super) fn governor(ctx: &Ctx<'_>, r: &DyrRecord) -> PsseError {
-    unsupported(ctx, r)
+/// Writes `[governor.NAME]` for a turbine-governor record.
+pub(super) fn governor(
+    ctx: &Ctx<'_>,
+    doc: &mut Doc,
+    name: &str,
+    r: &DyrRecord,
+) -> Result<(), PsseError> {
+    match &r.model {
+        Model::Tgov1(m) => tgov1(doc, name, r, m),
+        Model::Ieeeg1(m) => ieeeg1(ctx, doc, name, r, m),
+        _ => Err(unsupported(ctx, r)),
+    }
 }
 
 /// A stabiliser record: the EMT engine has no stabiliser input yet.
@@ -292,5 +306,144 @@ fn scrx(doc: &mut Doc, name: &str, r: &DyrRecord, m: &Scrx) -> Result<(), PsseEr
         &s("CSWITCH (0: bus fed)"),
     );
     doc.kv_num("rc_over_rfd_pu", m.rc_over_rfd, &s("rc/rfd"));
+    Ok(())
+}
+
+/// Writes `(case key, value, PSS/E field)` rows of one control table.
+fn rows(doc: &mut Doc, r: &DyrRecord, rows: &[(&str, f64, &str)]) {
+    for &(key, v, f) in rows {
+        doc.kv_num(key, v, &src(r, f));
+    }
+}
+
+fn sexs(doc: &mut Doc, name: &str, r: &DyrRecord, m: &Sexs) -> Result<(), PsseError> {
+    doc.table(&format!("[exciter.{name}]"));
+    doc.kv_str("kind", "sexs", &format!("DYR SEXS line {}", r.line));
+    doc.kv_num("ta_s", m.ta_over_tb * m.tb_s, &src(r, "TA/TB x TB"));
+    rows(
+        doc,
+        r,
+        &[
+            ("tb_s", m.tb_s, "TB"),
+            ("k_pu", m.k_pu, "K"),
+            ("te_s", m.te_s, "TE"),
+            ("e_min_pu", m.e_min_pu, "EMIN"),
+            ("e_max_pu", m.e_max_pu, "EMAX"),
+        ],
+    );
+    Ok(())
+}
+
+fn exdc2(doc: &mut Doc, name: &str, r: &DyrRecord, m: &Exdc2) -> Result<(), PsseError> {
+    doc.table(&format!("[exciter.{name}]"));
+    doc.kv_str(
+        "kind",
+        "exdc2",
+        &format!(
+            "DYR EXDC2 line {} (SWITCH = {} has no key: PSS/E does not use it)",
+            r.line,
+            super::doc::num(m.switch)
+        ),
+    );
+    rows(
+        doc,
+        r,
+        &[
+            ("tr_s", m.tr_s, "TR"),
+            ("ka_pu", m.ka_pu, "KA"),
+            ("ta_s", m.ta_s, "TA"),
+            ("tb_s", m.tb_s, "TB"),
+            ("tc_s", m.tc_s, "TC"),
+            ("vr_max_pu", m.vr_max_pu, "VRMAX"),
+            ("vr_min_pu", m.vr_min_pu, "VRMIN"),
+            ("ke_pu", m.ke_pu, "KE"),
+            ("te_s", m.te_s, "TE"),
+            ("kf_pu", m.kf_pu, "KF"),
+            ("tf1_s", m.tf1_s, "TF1"),
+            ("e1_pu", m.e1_pu, "E1"),
+            ("se_e1_pu", m.se_e1_pu, "SE(E1)"),
+            ("e2_pu", m.e2_pu, "E2"),
+            ("se_e2_pu", m.se_e2_pu, "SE(E2)"),
+        ],
+    );
+    if m.e1_pu * m.se_e1_pu == 0.0 || m.e2_pu * m.se_e2_pu == 0.0 {
+        doc.comment(
+            "no exciter saturation: a point with E·SE(E) = 0, read as PSS/E and ANDES read it",
+        );
+    }
+    Ok(())
+}
+
+fn tgov1(doc: &mut Doc, name: &str, r: &DyrRecord, m: &Tgov1) -> Result<(), PsseError> {
+    doc.table(&format!("[governor.{name}]"));
+    doc.kv_str("kind", "tgov1", &format!("DYR TGOV1 line {}", r.line));
+    rows(
+        doc,
+        r,
+        &[
+            ("r_pu", m.r_pu, "R"),
+            ("t1_s", m.t1_s, "T1"),
+            ("v_max_pu", m.v_max_pu, "VMAX"),
+            ("v_min_pu", m.v_min_pu, "VMIN"),
+            ("t2_s", m.t2_s, "T2"),
+            ("t3_s", m.t3_s, "T3"),
+            ("dt_pu", m.dt_pu, "Dt"),
+        ],
+    );
+    Ok(())
+}
+
+/// IEEEG1 on one shaft: a record whose low-pressure stages drive a second machine (JBUS ≠ 0)
+/// is refused, the EMT engine has no cross-compound unit.
+fn ieeeg1(
+    ctx: &Ctx<'_>,
+    doc: &mut Doc,
+    name: &str,
+    r: &DyrRecord,
+    m: &Ieeeg1,
+) -> Result<(), PsseError> {
+    if m.jbus != 0.0 {
+        return Err(PsseError::at(
+            &ctx.dyr.file,
+            r.line,
+            format!(
+                "IEEEG1 at bus {} id '{}': JBUS = {} drives a second (cross-compound) machine, \
+                 which the EMT engine does not support; drop it with --drop IEEEG1",
+                r.bus, r.id, m.jbus
+            ),
+        ));
+    }
+    doc.table(&format!("[governor.{name}]"));
+    doc.kv_str(
+        "kind",
+        "ieeeg1",
+        &format!("DYR IEEEG1 line {} (JBUS = 0: single shaft)", r.line),
+    );
+    rows(
+        doc,
+        r,
+        &[
+            ("k_pu", m.k_pu, "K"),
+            ("t1_s", m.t1_s, "T1"),
+            ("t2_s", m.t2_s, "T2"),
+            ("t3_s", m.t3_s, "T3"),
+            ("uo_pu_s", m.uo_pu_s, "Uo"),
+            ("uc_pu_s", m.uc_pu_s, "Uc"),
+            ("p_max_pu", m.p_max_pu, "PMAX"),
+            ("p_min_pu", m.p_min_pu, "PMIN"),
+            ("t4_s", m.t4_s, "T4"),
+            ("k1_pu", m.k1, "K1"),
+            ("k2_pu", m.k2, "K2"),
+            ("t5_s", m.t5_s, "T5"),
+            ("k3_pu", m.k3, "K3"),
+            ("k4_pu", m.k4, "K4"),
+            ("t6_s", m.t6_s, "T6"),
+            ("k5_pu", m.k5, "K5"),
+            ("k6_pu", m.k6, "K6"),
+            ("t7_s", m.t7_s, "T7"),
+            ("k7_pu", m.k7, "K7"),
+            ("k8_pu", m.k8, "K8"),
+        ],
+    );
     Ok(())
 }

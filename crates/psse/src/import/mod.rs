@@ -45,6 +45,7 @@ pub(crate) struct Unit<'a> {
     pub(crate) bus_kv: f64,
     pub(crate) machine: &'a DyrRecord,
     pub(crate) exciter: Option<&'a DyrRecord>,
+    pub(crate) governor: Option<&'a DyrRecord>,
     pub(crate) slack: bool,
 }
 
@@ -96,20 +97,15 @@ pub fn import(raw: &Raw, dyr: &Dyr, options: &Options) -> Result<String, PsseErr
         let model = machines::machine_data(&ctx, &mut doc, u)?;
         if let Some(e) = u.exciter {
             if model.is_some() {
-                return Err(PsseError::at(
-                    &dyr.file,
-                    e.line,
-                    format!(
-                        "{} at bus {} id '{}': a classical (GENCLS) machine takes no exciter; \
-                         drop it with --drop {}",
-                        e.model.name(),
-                        e.bus,
-                        e.id,
-                        e.model.name()
-                    ),
-                ));
+                return Err(classical_control(&dyr.file, e));
             }
             machines::exciter(&ctx, &mut doc, &u.name, e)?;
+        }
+        if let Some(g) = u.governor {
+            if model.is_some() {
+                return Err(classical_control(&dyr.file, g));
+            }
+            machines::governor(&ctx, &mut doc, &u.name, g)?;
         }
         machine(&mut doc, u, model);
     }
@@ -123,6 +119,26 @@ pub fn import(raw: &Raw, dyr: &Dyr, options: &Options) -> Result<String, PsseErr
     }
     cases::Case::parse(&doc.out, &name)?;
     Ok(doc.out)
+}
+
+/// A classical (GENCLS) machine has neither field winding nor turbine: its controls are refused.
+fn classical_control(file: &str, r: &DyrRecord) -> PsseError {
+    let role = match r.model.role() {
+        Role::Governor => "governor",
+        _ => "exciter",
+    };
+    PsseError::at(
+        file,
+        r.line,
+        format!(
+            "{} at bus {} id '{}': a classical (GENCLS) machine takes no {role}; \
+             drop it with --drop {}",
+            r.model.name(),
+            r.bus,
+            r.id,
+            r.model.name()
+        ),
+    )
 }
 
 fn machine(doc: &mut Doc, u: &Unit<'_>, model: Option<&str>) {
@@ -143,6 +159,9 @@ fn machine(doc: &mut Doc, u: &Unit<'_>, model: Option<&str>) {
     );
     if u.exciter.is_some() {
         doc.kv_str("exciter", &u.name, "");
+    }
+    if u.governor.is_some() {
+        doc.kv_str("governor", &u.name, "");
     }
     if let Some(m) = model {
         doc.kv_str("model", m, "DYR GENCLS");
@@ -198,8 +217,14 @@ fn units<'a>(ctx: &Ctx<'a>) -> Result<Vec<Unit<'a>>, PsseError> {
                 ),
             ));
         }
-        if let Some(r) = of(Role::Governor).next() {
-            return Err(machines::governor(ctx, r));
+        let mut governors = of(Role::Governor);
+        let governor = governors.next();
+        if let Some(second) = governors.next() {
+            return Err(PsseError::at(
+                &ctx.dyr.file,
+                second.line,
+                format!("a second governor for generator {} id '{}'", g.bus, g.id),
+            ));
         }
         if let Some(r) = of(Role::Stabiliser).next() {
             return Err(machines::stabiliser(ctx, r));
@@ -219,6 +244,7 @@ fn units<'a>(ctx: &Ctx<'a>) -> Result<Vec<Unit<'a>>, PsseError> {
             bus_kv: bus.base_kv,
             machine,
             exciter,
+            governor,
             slack: bus.ide == 3,
         });
     }
