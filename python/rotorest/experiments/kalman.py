@@ -119,11 +119,35 @@ def run_filter(
     out.stats = {
         "delta_deg": metrics.error_stats(de, dt_deg + de, dt_deg).as_dict(),
         "omega_pu": metrics.error_stats(we, wt + we, wt).as_dict(),
+        "by_group": _by_group(ds, scenarios, d_err, w_err),
         "diverged": len(diverged),
         "diverged_scenarios": diverged,
         "scenarios": len(scenarios),
         "us_per_report": cost_us / max(reports, 1),
     }
+    return out
+
+
+def _by_group(
+    ds: Any, scenarios: np.ndarray, d_err: list[np.ndarray], w_err: list[np.ndarray]
+) -> dict[str, dict[str, float]]:
+    """δ RMSE (deg) and ω error sd (pu) per fault type and per stable / unstable scenario."""
+    sc = ds.scenarios
+    keys = {
+        **{f"fault {f}": sc.fault_type[scenarios] == f for f in np.unique(sc.fault_type)},
+        "stable": np.asarray(sc.stable[scenarios], dtype=bool),
+        "unstable": ~np.asarray(sc.stable[scenarios], dtype=bool),
+    }
+    out = {}
+    for name, mask in keys.items():
+        if np.any(mask):
+            d = np.concatenate([e for e, m in zip(d_err, mask, strict=True) if m])
+            w = np.concatenate([e for e, m in zip(w_err, mask, strict=True) if m])
+            out[name] = {
+                "scenarios": int(mask.sum()),
+                "delta_rmse_deg": float(np.sqrt(np.mean(d**2))),
+                "omega_std_pu": float(np.std(w)),
+            }
     return out
 
 
@@ -135,10 +159,13 @@ def evaluate(
     max_scenarios: int | None = None,
     noise_pu: float = 0.0,
     log: Any = None,
+    jobs: int = 1,
 ) -> dict[str, Any]:
     """The filters and the classical model on the test split of ``ds`` (``Dataset``): a dict
     of statistics per estimator (``"classical"``, ``"ekf-two-axis"``, …). ``max_scenarios``
-    takes the first ones of the test split (for a quick look; the figures say how many)."""
+    takes the first ones of the test split (for a quick look; the figures say how many).
+    ``jobs``: filters run at once, each in its own process (the cost per report is then
+    measured with the cores shared)."""
     say = log or (lambda _msg: None)
     if noise_pu > 0.0:
         ds = ds.with_pmu_noise(magnitude_uniform_pu=noise_pu)
@@ -166,14 +193,40 @@ def evaluate(
     learn = np.sort(np.concatenate([train, val]))
     base, _ = classical_baseline(ds, learn, test)
     result["estimators"]["classical"] = base["test"]
-    for model in models:
-        machine = kalman.plant_machine(case, subtransient=MODELS[model])
-        for kind in filters:
-            t0 = time.perf_counter()
-            r = run_filter(ds, test, kind, machine, noise, 1.0 / rate_hz)
-            result["estimators"][r.name] = r.stats
-            say(f"{r.name}: {len(test)} scenarios in {time.perf_counter() - t0:.1f} s")
+    combos = [(kind, model) for model in models for kind in filters]
+    args = [(case, test, k, m, noise, 1.0 / rate_hz) for k, m in combos]
+    if jobs > 1 and len(combos) > 1 and getattr(ds, "path", None):
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        # Each worker reads the file itself (a Dataset is not sent between processes).
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(min(jobs, len(combos)), mp_context=ctx) as pool:
+            futures = [pool.submit(_combo_from_file, ds.path, noise_pu, *a) for a in args]
+            done = [f.result() for f in futures]
+    else:
+        done = [_combo(ds, *a) for a in args]
+    for name, stats, seconds in done:
+        result["estimators"][name] = stats
+        say(f"{name}: {len(test)} scenarios in {seconds:.1f} s")
     return result
+
+
+def _combo(ds: Any, case: str, test: np.ndarray, kind: str, model: str, noise: Any, dt_s: float):
+    """(name, statistics, seconds) of one filter on one model."""
+    t0 = time.perf_counter()
+    machine = kalman.plant_machine(case, subtransient=MODELS[model])
+    r = run_filter(ds, test, kind, machine, noise, dt_s)
+    return r.name, r.stats, time.perf_counter() - t0
+
+
+def _combo_from_file(path: str, noise_pu: float, *args: Any):
+    from rotorest.dataset import Dataset
+
+    ds = Dataset(path)
+    if noise_pu > 0.0:
+        ds = ds.with_pmu_noise(magnitude_uniform_pu=noise_pu)
+    return _combo(ds, *args)
 
 
 def markdown(result: dict[str, Any], nets: dict[str, dict[str, Any]] | None = None) -> str:
@@ -222,6 +275,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--noise-pu", type=float, default=0.0, help="uniform magnitude noise added")
     p.add_argument("--net", action="append", default=[], metavar="NAME=RUN/metrics.json")
     p.add_argument("--json", default=None, help="also write the result here")
+    p.add_argument("--jobs", type=int, default=1, help="filters run at once, one process each")
     a = p.parse_args(argv)
     models = a.models.split(",")
     unknown = [m for m in models if m not in MODELS] + [
@@ -247,6 +301,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         a.max_scenarios,
         a.noise_pu,
         log=lambda m: print(m, file=sys.stderr),
+        jobs=a.jobs,
     )
     if a.json:
         with open(a.json, "w") as f:
