@@ -5,7 +5,9 @@
   :func:`for_case`;
 - :mod:`~rotorest.experiments.pipeline`: an experiment's tables, the nets' fit, their
   evaluation (and the classical model's, eq. 1.1-1.2), :func:`run` and what it writes;
-- :mod:`~rotorest.experiments.chapter4`: Chapter 4's ANN1 → ANN2 protocol on kundur-omib.
+- :mod:`~rotorest.experiments.chapter4`: Chapter 4's ANN1 → ANN2 protocol on kundur-omib;
+- :mod:`~rotorest.experiments.kalman`: the Kalman baselines (:mod:`rotorest.baselines.kalman`)
+  on a dataset's test split, ``python -m rotorest.experiments.kalman``.
 
 ``python -m rotorest.train`` runs them by name.
 
