@@ -30,7 +30,7 @@ Q
 const DYR: &str = "\
 1 'GENROU' 1 8.0 0.03 0.4 0.05 6.5 0.0 1.8 1.7 0.3 0.55 0.25 0.06 0.0 0.0 /
 3 'GENCLS' 1 5.0 0.0 /
-3 'TGOV1' 1 0.05 0.49 33.0 0.4 2.1 7.0 0.0 /
+1 'HYGOV' 1 0.05 0.3 5.0 0.05 0.5 0.2 1.0 0.0 1.0 1.2 0.5 0.08 /
 ";
 
 fn import(dir: &Path, extra: &[&str]) -> Output {
@@ -58,7 +58,7 @@ fn an_unsupported_model_is_an_error_and_leaves_nothing_at_out() {
     assert!(!out.status.success());
     let msg = String::from_utf8_lossy(&out.stderr);
     assert!(
-        msg.contains("x.dyr:3: TGOV1 at bus 3 id '1' is not supported by the EMT engine"),
+        msg.contains("x.dyr:3: HYGOV at bus 1 id '1' is not supported by the EMT engine"),
         "{msg}"
     );
     let left: Vec<_> = std::fs::read_dir(&dir)
@@ -75,14 +75,14 @@ fn an_unsupported_model_is_an_error_and_leaves_nothing_at_out() {
 #[test]
 fn a_dropped_model_is_listed_and_the_case_parses() {
     let dir = scratch("ok");
-    let out = import(&dir, &["--drop", "TGOV1", "--name", "crafted"]);
+    let out = import(&dir, &["--drop", "HYGOV", "--name", "crafted"]);
     assert!(
         out.status.success(),
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
     let text = std::fs::read_to_string(dir.join("case.toml")).expect("written");
-    assert!(text.contains("#   TGOV1 at 3 (line 3)"), "{text}");
+    assert!(text.contains("#   HYGOV at 1 (line 3)"), "{text}");
     let case = cases::Case::parse(&text, "case.toml").expect("parses");
     assert_eq!(case.case.name, "crafted");
     let _ = std::fs::remove_dir_all(&dir);
