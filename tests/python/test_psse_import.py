@@ -9,16 +9,14 @@ copied into this repository), checked against ANDES itself.
    at every bus. ANDES is an independent implementation (a peer), so this checks the import's
    per-unit bases and the mapping of every network element, not only the solver.
 
-ANDES is in requirements/test.txt: without it these tests skip, except under CI=true, where a
-missing ANDES is a broken set-up and fails.
+ANDES is in requirements/test.txt (see andes_peer.py for how a missing ANDES is handled).
 """
 
 import math
-import os
 import pathlib
 import subprocess
 
-import pytest
+from andes_peer import andes_or_skip, kundur_files
 from rust_programs import rust_command
 
 import rotorest
@@ -29,23 +27,6 @@ BUILTIN = (
 # The exact command the built-in was made with; `Toggle` is an ANDES event record (a line trip
 # at 2 s), not a PSS/E model.
 IMPORT_ARGS = ["--drop", "Toggle", "--name", "kundur-two-area"]
-
-
-def andes_or_skip():
-    try:
-        import andes
-    except ImportError:
-        if os.environ.get("CI", "").lower() in ("true", "1"):
-            raise
-        pytest.skip("andes is not installed (pip install -r requirements/test.txt)")
-    return andes
-
-
-def kundur_files(andes) -> tuple[pathlib.Path, pathlib.Path]:
-    raw = pathlib.Path(andes.get_case("kundur/kundur.raw"))
-    dyr = pathlib.Path(andes.get_case("kundur/kundur_full.dyr"))
-    assert raw.is_file() and dyr.is_file(), (raw, dyr)
-    return raw, dyr
 
 
 def test_builtin_kundur_is_the_import_of_the_andes_files(tmp_path):
