@@ -1,15 +1,23 @@
 //! After set-up the time-step loop makes no heap allocation (issue 3), including steps that
 //! switch to a topology never seen before (its factorization goes into a preallocated slot),
-//! damped steps, current-zero openings, devices and probes.
+//! damped steps, current-zero openings, devices and probes; and a machine stepped with each
+//! PSS/E control (EXDC2, SEXS, TGOV1, IEEEG1) makes none either. Reference: the global
+//! allocator's own count (a counting allocator wrapping System).
 
 // Tests may unwrap (docs: common rules); index loops mirror the formulas.
 #![allow(clippy::unwrap_used, clippy::needless_range_loop)]
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::f64::consts::PI;
 
+use emt_core::control::exciter::ExciterParams;
+use emt_core::control::governor::GovernorParams;
+use emt_core::control::{Exdc2Params, Ieeeg1Params, SexsParams, Tgov1Params};
 use emt_core::device::NortonDevice;
+use emt_core::machine::{
+    MachineBase, MachineControls, MachineData, OperatingPoint, SynchronousMachine,
+};
 use emt_core::network::{
     BreakerOptions, Connection, FaultKind, Network, OpenMode, PiLine, SequenceRl, SourceWaveform,
 };
@@ -18,17 +26,26 @@ use emt_core::simulation::{Action, DeviceAt, Simulation, SimulationOptions};
 struct Counting;
 
 thread_local! {
-    // Only this test's thread is counted: the test harness's own threads may allocate
-    // while the loop runs.
+    // Only the counting test's own thread is counted, and each thread keeps its own count: the
+    // harness's threads and the other test, running in parallel, may allocate meanwhile.
     static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
 }
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+/// Heap allocations (and reallocations) this thread makes while running `f`.
+fn allocations_in(f: impl FnOnce()) -> usize {
+    ALLOCS.with(|n| n.set(0));
+    COUNTING.with(|c| c.set(true));
+    f();
+    COUNTING.with(|c| c.set(false));
+    ALLOCS.with(Cell::get)
+}
 
 // SAFETY: forwards to the system allocator unchanged; only counts calls.
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         if COUNTING.with(Cell::get) {
-            ALLOCS.fetch_add(1, Ordering::Relaxed);
+            ALLOCS.with(|n| n.set(n.get() + 1));
         }
         // SAFETY: same contract as the caller's.
         unsafe { System.alloc(layout) }
@@ -39,7 +56,7 @@ unsafe impl GlobalAlloc for Counting {
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
         if COUNTING.with(Cell::get) {
-            ALLOCS.fetch_add(1, Ordering::Relaxed);
+            ALLOCS.with(|n| n.set(n.get() + 1));
         }
         // SAFETY: same contract as the caller's.
         unsafe { System.realloc(ptr, layout, new_size) }
@@ -121,16 +138,79 @@ fn step_loop_makes_no_heap_allocation() {
     sim.schedule(0.10, Action::CloseBreaker(brk)).unwrap();
     sim.reserve_until(0.15);
 
-    COUNTING.with(|c| c.set(true));
-    while sim.t_s() < 0.15 - 1e-9 {
-        sim.step().unwrap();
-    }
-    COUNTING.with(|c| c.set(false));
-    let n = ALLOCS.load(Ordering::SeqCst);
+    let n = allocations_in(|| {
+        while sim.t_s() < 0.15 - 1e-9 {
+            sim.step().unwrap();
+        }
+    });
     let stats = sim.solver_stats();
     assert!(
         stats.factorizations >= 3,
         "new topologies were visited: {stats:?}"
     );
     assert_eq!(n, 0, "heap allocations in the step loop");
+}
+
+#[test]
+fn machine_steps_with_pss_e_controls_make_no_heap_allocation() {
+    let sexs = ExciterParams::Sexs(SexsParams {
+        ta_over_tb: 0.1,
+        tb_s: 10.0,
+        k: 100.0,
+        te_s: 0.05,
+        emin: 0.0,
+        emax: 4.0,
+    });
+    let ieeeg1 = GovernorParams::Ieeeg1(Ieeeg1Params {
+        k: 20.0,
+        t1_s: 0.5,
+        t2_s: 0.1,
+        t3_s: 0.1,
+        uo: 0.5,
+        uc: -1.0,
+        pmax: 1.0,
+        pmin: 0.0,
+        t_stage_s: [0.3, 7.0, 0.6, 0.4],
+        k_hp: [0.3, 0.0, 0.0, 0.0],
+        k_lp: [0.0, 0.7, 0.0, 0.0],
+    });
+    let exdc2 = ExciterParams::Exdc2(Exdc2Params::kundur_two_area().expect("valid data"));
+    let tgov1 = GovernorParams::Tgov1(Tgov1Params::kundur_two_area());
+    let base = MachineBase {
+        s_base_va: 555e6,
+        v_base_ll_v: 24e3,
+        f0_hz: 60.0,
+    };
+    let op = OperatingPoint {
+        v_mag_pu: 1.03,
+        v_angle_rad: 0.35,
+        p_pu: 0.78,
+        q_pu: 0.2,
+    };
+    let step_s = 50e-6;
+    // The counter counts: one allocation while counting is seen.
+    assert_eq!(
+        allocations_in(|| drop(std::hint::black_box(vec![0u8; 16]))),
+        1
+    );
+    for (exciter, governor) in [(exdc2, ieeeg1), (sexs, tgov1)] {
+        let controls = MachineControls { exciter, governor };
+        let data = MachineData::thesis_table_4_1();
+        let mut m =
+            SynchronousMachine::new(&data, base, &controls, step_s, op).expect("valid machine");
+        // A terminal voltage 5 % low, so the controls move (and their limits may act).
+        let vpk = base.v_base_ll_v * (2.0_f64 / 3.0).sqrt() * 0.95 * op.v_mag_pu;
+        let w = 2.0 * PI * base.f0_hz;
+        let n = allocations_in(|| {
+            for k in 1..=2000 {
+                let t = f64::from(k) * step_s;
+                m.injection_a(t);
+                let v = [0.0, 1.0, 2.0]
+                    .map(|p: f64| vpk * (w * t + op.v_angle_rad - p * 2.0 * PI / 3.0).cos());
+                m.accept_voltage(v, t);
+            }
+        });
+        assert_eq!(n, 0, "allocations in the step loop");
+        assert!(m.efd_pu().is_finite() && m.pm_pu().is_finite());
+    }
 }

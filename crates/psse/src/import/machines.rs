@@ -117,6 +117,8 @@ fn genrou(ctx: &Ctx<'_>, doc: &mut Doc, u: &Unit<'_>, m: &Genrou) -> Result<(), 
             ("Xl", m.xl_pu),
         ],
     )?;
+    // Xq may equal X'q (round rotors often have both, and the case format allows it): the
+    // nudge makes this one step of the strict chain a ≥.
     ordered(
         ctx,
         r,
@@ -127,23 +129,28 @@ fn genrou(ctx: &Ctx<'_>, doc: &mut Doc, u: &Unit<'_>, m: &Genrou) -> Result<(), 
         ],
     )?;
     ordered(ctx, r, &[("T'do", m.t_do_p_s), ("T''do", m.t_do_pp_s)])?;
-    let s = |f: &str| src(r, f);
-    doc.kv_num("xd_pu", m.xd_pu, &s("Xd"));
-    doc.kv_num("xq_pu", m.xq_pu, &s("Xq"));
-    doc.kv_num("xd_p_pu", m.xd_p_pu, &s("X'd"));
-    doc.kv_num("xq_p_pu", m.xq_p_pu, &s("X'q"));
-    doc.kv_num("xd_pp_pu", m.xd_pp_pu, &s("X''d"));
-    doc.kv_num(
-        "xq_pp_pu",
-        m.xd_pp_pu,
-        &s("X''d (PSS/E's GENROU has X''q = X''d)"),
+    rows(
+        doc,
+        r,
+        &[
+            ("xd_pu", m.xd_pu, "Xd"),
+            ("xq_pu", m.xq_pu, "Xq"),
+            ("xd_p_pu", m.xd_p_pu, "X'd"),
+            ("xq_p_pu", m.xq_p_pu, "X'q"),
+            ("xd_pp_pu", m.xd_pp_pu, "X''d"),
+            (
+                "xq_pp_pu",
+                m.xd_pp_pu,
+                "X''d (PSS/E's GENROU has X''q = X''d)",
+            ),
+            ("xl_pu", m.xl_pu, "Xl"),
+            ("t_do_p_s", m.t_do_p_s, "T'do"),
+            ("t_do_pp_s", m.t_do_pp_s, "T''do"),
+            ("t_qo_p_s", m.t_qo_p_s, "T'qo"),
+            ("t_qo_pp_s", m.t_qo_pp_s, "T''qo"),
+        ],
     );
-    doc.kv_num("xl_pu", m.xl_pu, &s("Xl"));
-    doc.kv_num("t_do_p_s", m.t_do_p_s, &s("T'do"));
-    doc.kv_num("t_do_pp_s", m.t_do_pp_s, &s("T''do"));
-    doc.kv_num("t_qo_p_s", m.t_qo_p_s, &s("T'qo"));
-    doc.kv_num("t_qo_pp_s", m.t_qo_pp_s, &s("T''qo"));
-    common(doc, u, m.d_pu, m.h_s, &s);
+    common(doc, u, m.d_pu, m.h_s, &|f: &str| src(r, f));
     doc.kv(
         "q_dampers",
         "2",
@@ -167,21 +174,26 @@ fn gensal(ctx: &Ctx<'_>, doc: &mut Doc, u: &Unit<'_>, m: &Gensal) -> Result<(), 
     )?;
     ordered(ctx, r, &[("Xq", m.xq_pu), ("X''d", m.xd_pp_pu)])?;
     ordered(ctx, r, &[("T'do", m.t_do_p_s), ("T''do", m.t_do_pp_s)])?;
-    let s = |f: &str| src(r, f);
-    doc.kv_num("xd_pu", m.xd_pu, &s("Xd"));
-    doc.kv_num("xq_pu", m.xq_pu, &s("Xq"));
-    doc.kv_num("xd_p_pu", m.xd_p_pu, &s("X'd"));
-    doc.kv_num("xd_pp_pu", m.xd_pp_pu, &s("X''d"));
-    doc.kv_num(
-        "xq_pp_pu",
-        m.xd_pp_pu,
-        &s("X''d (PSS/E's GENSAL has X''q = X''d)"),
+    rows(
+        doc,
+        r,
+        &[
+            ("xd_pu", m.xd_pu, "Xd"),
+            ("xq_pu", m.xq_pu, "Xq"),
+            ("xd_p_pu", m.xd_p_pu, "X'd"),
+            ("xd_pp_pu", m.xd_pp_pu, "X''d"),
+            (
+                "xq_pp_pu",
+                m.xd_pp_pu,
+                "X''d (PSS/E's GENSAL has X''q = X''d)",
+            ),
+            ("xl_pu", m.xl_pu, "Xl"),
+            ("t_do_p_s", m.t_do_p_s, "T'do"),
+            ("t_do_pp_s", m.t_do_pp_s, "T''do"),
+            ("t_qo_pp_s", m.t_qo_pp_s, "T''qo"),
+        ],
     );
-    doc.kv_num("xl_pu", m.xl_pu, &s("Xl"));
-    doc.kv_num("t_do_p_s", m.t_do_p_s, &s("T'do"));
-    doc.kv_num("t_do_pp_s", m.t_do_pp_s, &s("T''do"));
-    doc.kv_num("t_qo_pp_s", m.t_qo_pp_s, &s("T''qo"));
-    common(doc, u, m.d_pu, m.h_s, &s);
+    common(doc, u, m.d_pu, m.h_s, &|f: &str| src(r, f));
     doc.kv(
         "q_dampers",
         "1",
@@ -262,31 +274,32 @@ pub(super) fn stabiliser(ctx: &Ctx<'_>, r: &DyrRecord) -> PsseError {
 
 fn ac1a(doc: &mut Doc, name: &str, r: &DyrRecord, m: &Esac1a) -> Result<(), PsseError> {
     doc.table(&format!("[exciter.{name}]"));
-    let s = |f: &str| src(r, f);
     doc.kv_str("kind", "ac1a", &format!("DYR ESAC1A line {}", r.line));
-    for (key, v, f) in [
-        ("tr_s", m.tr_s, "TR"),
-        ("tc_s", m.tc_s, "TC"),
-        ("tb_s", m.tb_s, "TB"),
-        ("ka_pu", m.ka_pu, "KA"),
-        ("ta_s", m.ta_s, "TA"),
-        ("va_max_pu", m.va_max_pu, "VAMAX"),
-        ("va_min_pu", m.va_min_pu, "VAMIN"),
-        ("vr_max_pu", m.vr_max_pu, "VRMAX"),
-        ("vr_min_pu", m.vr_min_pu, "VRMIN"),
-        ("kf_pu", m.kf_pu, "KF"),
-        ("tf_s", m.tf_s, "TF"),
-        ("te_s", m.te_s, "TE"),
-        ("ke_pu", m.ke_pu, "KE"),
-        ("kc_pu", m.kc_pu, "KC"),
-        ("kd_pu", m.kd_pu, "KD"),
-        ("ve1_pu", m.e1_pu, "E1"),
-        ("se_ve1_pu", m.se_e1_pu, "SE(E1)"),
-        ("ve2_pu", m.e2_pu, "E2"),
-        ("se_ve2_pu", m.se_e2_pu, "SE(E2)"),
-    ] {
-        doc.kv_num(key, v, &s(f));
-    }
+    rows(
+        doc,
+        r,
+        &[
+            ("tr_s", m.tr_s, "TR"),
+            ("tc_s", m.tc_s, "TC"),
+            ("tb_s", m.tb_s, "TB"),
+            ("ka_pu", m.ka_pu, "KA"),
+            ("ta_s", m.ta_s, "TA"),
+            ("va_max_pu", m.va_max_pu, "VAMAX"),
+            ("va_min_pu", m.va_min_pu, "VAMIN"),
+            ("vr_max_pu", m.vr_max_pu, "VRMAX"),
+            ("vr_min_pu", m.vr_min_pu, "VRMIN"),
+            ("kf_pu", m.kf_pu, "KF"),
+            ("tf_s", m.tf_s, "TF"),
+            ("te_s", m.te_s, "TE"),
+            ("ke_pu", m.ke_pu, "KE"),
+            ("kc_pu", m.kc_pu, "KC"),
+            ("kd_pu", m.kd_pu, "KD"),
+            ("ve1_pu", m.e1_pu, "E1"),
+            ("se_ve1_pu", m.se_e1_pu, "SE(E1)"),
+            ("ve2_pu", m.e2_pu, "E2"),
+            ("se_ve2_pu", m.se_e2_pu, "SE(E2)"),
+        ],
+    );
     Ok(())
 }
 
