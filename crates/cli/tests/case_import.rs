@@ -3,29 +3,8 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-const RAW: &str = "\
-0, 100.0, 33, 0, 1, 50.0 / crafted
-TITLE ONE
-TITLE TWO
-1,'GEN', 20.0, 3, 1, 1, 1, 1.0, 0.0
-2,'HV', 230.0, 1, 1, 1, 1, 1.0, 0.0
-3,'GRID', 230.0, 2, 1, 1, 1, 1.0, 0.0
-0 / END OF BUS DATA
-2,'1',1,1,1, 300.0, 50.0, 0.0, 0.0, 0.0, 0.0, 1, 1
-0 / END OF LOAD DATA
-0 / END OF FIXED SHUNT DATA
-1,'1', 500.0, 0.0, 900.0, -900.0, 1.02, 0, 900.0, 0.0, 0.25, 0.0, 0.0, 1.0, 1
-3,'1', 200.0, 0.0, 900.0, -900.0, 1.0, 0, 900.0, 0.0, 0.25, 0.0, 0.0, 1.0, 1
-0 / END OF GENERATOR DATA
-2, 3,'1', 0.005, 0.05, 0.08
-0 / END OF BRANCH DATA
-1, 2, 0,'1',1,1,1, 0.0, 0.0, 2,'T1', 1
-0.001, 0.012, 100.0
-1.0, 0.0, 0.0
-1.0, 0.0
-0 / END OF TRANSFORMER DATA
-Q
-";
+/// The psse crate's crafted case (a generator, its transformer, a line, a second generator).
+const RAW: &str = include_str!("../../psse/tests/data/crafted.raw");
 
 const DYR: &str = "\
 1 'GENROU' 1 8.0 0.03 0.4 0.05 6.5 0.0 1.8 1.7 0.3 0.55 0.25 0.06 0.0 0.0 /
