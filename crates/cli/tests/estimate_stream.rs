@@ -234,14 +234,21 @@ fn offline(model: &[u8], ks: std::ops::Range<u32>) -> Vec<(f64, f64)> {
     out
 }
 
+/// The thesis model (mlp-infer's test weights) written to `dir`: its path and its bytes.
+fn thesis_model_in(dir: &std::path::Path) -> (std::path::PathBuf, Vec<u8>) {
+    let mut buf = vec![0u8; 1 << 16];
+    let n = testing::write_thesis_model(&mut buf).expect("model fits");
+    buf.truncate(n);
+    let model = dir.join("model.safetensors");
+    std::fs::write(&model, &buf).expect("write model");
+    (model, buf)
+}
+
 #[test]
 fn a_broken_stream_is_counted_and_never_gives_a_valid_looking_estimate() {
     let dir = std::env::temp_dir().join(format!("rotorgen-estimate-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
-    let mut buf = vec![0u8; 1 << 16];
-    let n = testing::write_thesis_model(&mut buf).expect("model fits");
-    let model = dir.join("model.safetensors");
-    std::fs::write(&model, &buf[..n]).expect("write model");
+    let (model, model_bytes) = thesis_model_in(&dir);
     let map = dir.join("map.toml");
     std::fs::write(
         &map,
@@ -352,7 +359,7 @@ fn a_broken_stream_is_counted_and_never_gives_a_valid_looking_estimate() {
     // type; serde_json's default float parser may miss the f64 printed by one f64 ulp, which the
     // f32 rounding removes).
     let f32_of = |l: &serde_json::Value, key: &str| l[key].as_f64().map(|v| v as f32);
-    let want = offline(&buf[..n], 0..5);
+    let want = offline(&model_bytes, 0..5);
     for (k, (d, w)) in (2..5).zip(want) {
         let l = at(k).next().expect("estimate");
         assert_eq!(f32_of(l, "delta_rad"), Some(d as f32), "δ at frame {k}");
@@ -370,7 +377,7 @@ fn a_broken_stream_is_counted_and_never_gives_a_valid_looking_estimate() {
     }
     assert_eq!(topics.get("/phasors"), Some(&25), "{topics:?}");
     assert_eq!(topics.get("/estimate"), Some(&lines.len()), "{topics:?}");
-    let after_change = offline(&buf[..n], 19..22);
+    let after_change = offline(&model_bytes, 19..22);
     let l = at(21).next().expect("estimate");
     assert_eq!(f32_of(l, "delta_rad"), Some(after_change[0].0 as f32));
     let _ = std::fs::remove_dir_all(&dir);
@@ -380,10 +387,7 @@ fn a_broken_stream_is_counted_and_never_gives_a_valid_looking_estimate() {
 fn a_cfg_that_does_not_cover_the_model_is_an_error_before_streaming() {
     let dir = std::env::temp_dir().join(format!("rotorgen-estimate-cover-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
-    let mut buf = vec![0u8; 1 << 16];
-    let n = testing::write_thesis_model(&mut buf).expect("model fits");
-    let model = dir.join("model.safetensors");
-    std::fs::write(&model, &buf[..n]).expect("write model");
+    let (model, _) = thesis_model_in(&dir);
     let map = dir.join("map.toml");
     std::fs::write(
         &map,
